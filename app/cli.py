@@ -1,0 +1,177 @@
+"""l1arm command line: run scenarios, find critical delays, reproduce the paper, benchmark, serve the dashboard.
+
+    l1arm run SCENARIO [--set KEY=VALUE ...] [--json] [--out DIR]
+    l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
+    l1arm reproduce [--out DIR]
+    l1arm bench [--json] [--quick]
+    l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT]
+
+Bad input (unknown scenario, robot or key, a value that is not a number or out of range) is a
+one-line error on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from controllers import ControllerError
+from robots import RobotError
+
+from .errors import ScenarioError, UnknownScenario
+
+EXIT_USAGE = 2
+
+
+class UsageError(ValueError):
+    """A command-line argument outside what is allowed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's own prints the usage too)
+        prog = self.prog.removeprefix("l1arm").strip()
+        raise UsageError(f"{prog}: {message}" if prog else message)
+
+
+def _positive_float(name):
+    def parse(text):
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: expected a number, got {text!r}") from None
+        if not x > 0 or x != x or x == float("inf"):
+            raise argparse.ArgumentTypeError(f"{name}: expected a finite number > 0, got {text!r}")
+        return x
+
+    return parse
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="l1arm", description="Robust adaptive (L1) control of manipulators (Nguyen & Dankowicz 2014)")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser("run", help="run a scenario (built-in name or YAML path)")
+    run.add_argument("scenario")
+    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    run.add_argument("--json", action="store_true", help="print one JSON object of metrics")
+    run.add_argument("--out", type=Path, help="write the trajectory (CSV) and figures here")
+
+    cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (bisection)")
+    cd.add_argument("scenario")
+    cd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    cd.add_argument("--horizon", type=_positive_float("--horizon"), help="[s] run length (default: the scenario's)")
+    cd.add_argument("--resolution", type=_positive_float("--resolution"), default=0.001, help="[s] (default 0.001)")
+    cd.add_argument("--max", dest="max_delay", type=_positive_float("--max"), default=0.5, help="[s] upper bracket")
+    cd.add_argument("--json", action="store_true")
+
+    rep = sub.add_parser("reproduce", help="run every Section 4–5 experiment; write figures and report.md")
+    rep.add_argument("--out", type=Path, default=Path("reproduce"))
+
+    bench = sub.add_parser("bench", help="real-time factors, time per step, accuracy against a quarter step")
+    bench.add_argument("--json", action="store_true")
+    bench.add_argument("--quick", action="store_true", help="shorter runs (for smoke tests)")
+
+    dash = sub.add_parser("dashboard", help="serve the interactive viser dashboard")
+    dash.add_argument("--robot", default=None)
+    dash.add_argument("--scenario", default="drag")
+    dash.add_argument("--host", default="127.0.0.1")
+    dash.add_argument("--port", type=int, default=8080)
+    dash.add_argument("--test-mode", action="store_true", help="light rendering (no environment map, no shadows)")
+    return p
+
+
+def cmd_run(args) -> int:
+    from .output import write_outputs
+    from .scenario import load_scenario
+    from .sim import make_simulation
+    from .summary import summarize
+
+    scenario = load_scenario(args.scenario, args.overrides)
+    result = make_simulation(scenario).run()
+    summary = summarize(result)
+    if args.out:
+        summary["files"] = [str(p) for p in write_outputs(result, args.out)]
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        _print_human(summary)
+    return 0
+
+
+def _print_human(s: dict) -> None:
+    print(f"{s['scenario']} on {s['robot']} ({s['controller']}): {s['status']}"
+          + (f" at t = {s['diverged_at']:.3f} s: {s['reason']}" if s["status"] == "diverged" else ""))
+    print(f"  simulated {s['sim_time']:.2f} s in {s['wall_time']:.2f} s ({s['real_time_factor']:.1f}x real time)")
+    print("  RMS error per joint [rad]: " + ", ".join(f"{x:.4f}" for x in s["rms_error"]))
+    print("  max |u| per joint [N m]:   " + ", ".join(f"{x:.3f}" for x in s["max_abs_u"]))
+    if "settling_time" in s:
+        print("  2 % settling time [s]:     " + ", ".join("never" if x is None else f"{x:.3f}" for x in s["settling_time"]))
+        print("  overshoot [fraction]:      " + ", ".join(f"{x:.4f}" for x in s["overshoot"]))
+    for key in ("ee_error_rms", "ee_error_max", "max_force"):
+        if key in s:
+            print(f"  {key}: {s[key]:.4f}")
+    if "switches" in s:
+        print("  switches: " + ", ".join(f"{w['t']:.3f} s {w['from']}->{w['to']}" for w in s["switches"]))
+    for f in s.get("files", []):
+        print(f"  wrote {f}")
+
+
+def cmd_critical_delay(args) -> int:
+    from .experiments import find_critical_delay
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, args.overrides)
+    found = find_critical_delay(scenario, horizon=args.horizon, resolution=args.resolution, high=args.max_delay)
+    out = {"scenario": scenario.name, "robot": scenario.robot, "applies_to": scenario.delay.applies_to,
+           "omega_c": scenario.controller.omega_c, "horizon": args.horizon or scenario.duration,
+           "critical_delay": found.critical_delay, "bounded_max": found.bounded_max,
+           "unbounded_min": None if found.unbounded_min == float("inf") else found.unbounded_min, "runs": found.runs}
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"critical delay of {scenario.name} ({scenario.delay.applies_to} part, ωc = {scenario.controller.omega_c:g}):"
+              f" bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
+              f"{'—' if out['unbounded_min'] is None else f'{found.unbounded_min * 1e3:.1f} ms'} ({found.runs} runs)")
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from .report import reproduce
+
+    path = reproduce(args.out, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import format_bench, run_bench
+
+    result = run_bench(quick=args.quick)
+    print(json.dumps(result) if args.json else format_bench(result))
+    return 0
+
+
+def cmd_dashboard(args) -> int:
+    from .dashboard.server import serve
+
+    return serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port, test_mode=args.test_mode)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "reproduce": cmd_reproduce,
+                   "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
+        return handler(args)
+    except (UsageError, ScenarioError, UnknownScenario, RobotError, ControllerError) as exc:
+        print(f"l1arm: error: {exc}".splitlines()[0], file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

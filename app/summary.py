@@ -1,0 +1,54 @@
+"""The JSON summary of a run: the metrics the CLI prints and the report tabulates."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .metrics import overshoot, rms, settling_time
+from .sim import RunResult
+
+
+def finite_or_none(x):
+    """JSON has no inf/NaN: those become null."""
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [finite_or_none(v) for v in x]
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def summarize(result: RunResult) -> dict:
+    sc = result.scenario
+    e = result.q - result.qd
+    rms_error = rms(e) if len(e) else np.full(result.q.shape[1], np.nan)
+    out = {
+        "scenario": sc.name,
+        "robot": result.robot,
+        "controller": sc.controller.type,
+        "status": result.status,
+        "diverged_at": finite_or_none(result.diverged_at) if result.diverged_at is not None else None,
+        "reason": result.reason,
+        "sim_time": result.sim_time,
+        "wall_time": result.wall_time,
+        "real_time_factor": finite_or_none(result.real_time_factor),
+        "rms_error": finite_or_none(rms_error),
+        "max_rms_error": finite_or_none(np.max(rms_error)),
+        "max_abs_u": finite_or_none(np.max(np.abs(result.u), axis=0)),
+        "max_abs_u_total": finite_or_none(np.max(np.abs(result.u_total), axis=0)),
+        "max_abs_prediction_error": finite_or_none(np.max(np.abs(result.r_tilde), axis=0)),
+        "delay": {"seconds": sc.delay.seconds, "applies_to": sc.delay.applies_to,
+                  "in_predictor": sc.delay.in_predictor},
+        "dt": sc.sim.dt,
+        "substeps": sc.sim.substeps,
+    }
+    if sc.reference.type == "step":
+        start = result.q[0]
+        target = result.qd[0]
+        ts = settling_time(result.t, result.q, target, start)
+        out["settling_time"] = finite_or_none(ts)
+        out["max_settling_time"] = finite_or_none(np.max(ts))
+        out["overshoot"] = finite_or_none(overshoot(result.q, target, start))
+        out["alpha"] = sc.reference.alpha
+    out.update(result.extra.get("summary", {}))
+    return out

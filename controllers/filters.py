@@ -1,0 +1,98 @@
+"""Linear filters for a fixed sample time dt, each discretised exactly (zero-order-hold input).
+
+- ``SecondOrderLowPass``: C(s) = ωc² / (s² + 2ζ ωc s + ωc²) per channel, unit DC gain.
+- ``FirstOrderLowPass``: ω / (s + ω), for measured joint angles and forces.
+- ``FilteredDerivative``: ω s / (s + ω), the derivative of a measured signal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from .errors import check_positive
+
+
+def zoh_discretize(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Ad, Bd) with x⁺ = Ad x + Bd u for ẋ = A x + B u, u held over dt (exact)."""
+    n, m = B.shape
+    aug = np.zeros((n + m, n + m))
+    aug[:n, :n] = A
+    aug[:n, n:] = B
+    E = expm(aug * dt)
+    return E[:n, :n], E[:n, n:]
+
+
+class SecondOrderLowPass:
+    """C(s) = ωc² / (s² + 2ζ ωc s + ωc²) on ``channels`` channels, zero initial state.
+
+    ``output`` is y(t_k); ``update(u_k)`` then holds u_k over [t_k, t_k + dt).
+    """
+
+    def __init__(self, omega_c: float, zeta: float, dt: float, channels: int):
+        self.omega_c = check_positive("omega_c", omega_c)
+        self.zeta = check_positive("zeta", zeta)
+        self.dt = check_positive("dt", dt)
+        self.channels = int(channels)
+        w, z = self.omega_c, self.zeta
+        A = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
+        B = np.array([[0.0], [w * w]])
+        self._Ad, Bd = zoh_discretize(A, B, self.dt)
+        self._Bd = Bd[:, :1]  # (2, 1): broadcasts over channels
+        self.reset()
+
+    def reset(self, y0=None) -> None:
+        """Zero state, or the steady state with output y0 (zero derivative)."""
+        self._x = np.zeros((2, self.channels))
+        if y0 is not None:
+            self._x[0] = np.asarray(y0, dtype=float)
+
+    @property
+    def output(self) -> np.ndarray:
+        return self._x[0].copy()
+
+    @property
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    def update(self, u: np.ndarray) -> np.ndarray:
+        """Advance one sample with input u held; return the new output y(t_k + dt)."""
+        self._x = self._Ad @ self._x + self._Bd * np.asarray(u, dtype=float)
+        return self._x[0].copy()
+
+
+class FirstOrderLowPass:
+    """y' = ω (u − y), exact for u held over dt; ``update`` returns the new output."""
+
+    def __init__(self, bandwidth: float, dt: float, y0):
+        self.bandwidth = check_positive("bandwidth", bandwidth)
+        self.dt = check_positive("dt", dt)
+        self._alpha = 1.0 - np.exp(-self.bandwidth * self.dt)
+        self.reset(y0)
+
+    def reset(self, y0) -> None:
+        self._y = np.array(y0, dtype=float)
+
+    @property
+    def output(self) -> np.ndarray:
+        return self._y.copy()
+
+    def update(self, u) -> np.ndarray:
+        self._y = self._y + self._alpha * (np.asarray(u, dtype=float) - self._y)
+        return self._y.copy()
+
+
+class FilteredDerivative:
+    """ω s / (s + ω) applied to a signal x: returns ω (x − z), z = low-pass of x."""
+
+    def __init__(self, bandwidth: float, dt: float, x0):
+        self._lp = FirstOrderLowPass(bandwidth, dt, x0)
+
+    def reset(self, x0) -> None:
+        self._lp.reset(x0)
+
+    def update(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        derivative = self._lp.bandwidth * (x - self._lp.output)
+        self._lp.update(x)
+        return derivative
