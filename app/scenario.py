@@ -235,6 +235,11 @@ def _joint_spec(key, value, words):
 def _coerce(key: str, tp, value):
     origin = typing.get_origin(tp)
     if tp is float:
+        if isinstance(value, str):  # YAML 1.1 reads 1e5 (no dot) as a string
+            try:
+                return float(value.strip())
+            except ValueError:
+                pass
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise _Invalid(key, f"expected a number, got {value!r}")
         return float(value)
@@ -253,6 +258,11 @@ def _coerce(key: str, tp, value):
     if tp is JointSpec:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             return [float(value)]
+        if isinstance(value, str):
+            try:
+                return [float(value.strip())]
+            except ValueError:
+                pass
         if isinstance(value, list):
             return [_coerce(key, float, x) for x in value]
         return value
