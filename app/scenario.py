@@ -145,8 +145,7 @@ class CommandSpec:
 
 @dataclass(frozen=True)
 class SwitchingSpec:
-    enabled: bool = False  # supervisor on: static positioning ⇄ command following
-    start: float = 0.0  # [s] the supervisor takes over (static positioning) at this time
+    start: float = 0.0  # [s] the supervisor takes over (static positioning) at this time (switching-task)
     f_cr: float = 0.05  # [N]
     v_cr: float = 0.05  # [m/s]
     hysteresis: float = 0.0  # fraction: leave follow below (1 − h) × threshold
@@ -160,6 +159,26 @@ class SwitchingSpec:
         if self.hysteresis >= 1.0:
             raise _Invalid("switching.hysteresis", f"expected a fraction in [0, 1), got {self.hysteresis!r}")
         _finite("switching.min_dwell", self.min_dwell, minimum=0.0)
+
+
+@dataclass(frozen=True)
+class WristSpec:
+    """Where the user's wrist is (world frame, the shoulder at the origin for the paper arm)."""
+
+    path: str = "fixed"  # eq37 (the paper's, absolute time) | fixed
+    position: JointSpec = "ee"  # fixed: ee (the end effector's initial position) | [x, y, z] m
+    move_from: float = 6.5  # [s] eq37: rests at p(move_from) before
+    move_until: float = 22.0  # [s] eq37: rests at p(move_until) after
+
+    def __post_init__(self):
+        _choice("wrist.path", self.path, ("eq37", "fixed"))
+        _joint_spec("wrist.position", self.position, ("ee",))
+        if isinstance(self.position, list) and len(self.position) != 3:
+            raise _Invalid("wrist.position", f"expected 3 coordinates [m], got {self.position!r}")
+        _finite("wrist.move_from", self.move_from, minimum=0.0)
+        _finite("wrist.move_until", self.move_until, minimum=0.0)
+        if self.move_until < self.move_from:
+            raise _Invalid("wrist.move_until", f"expected >= wrist.move_from ({self.move_from:g}), got {self.move_until!r}")
 
 
 @dataclass(frozen=True)
@@ -193,6 +212,7 @@ class Scenario:
     interaction: InteractionSpec = field(default_factory=InteractionSpec)
     command: CommandSpec = field(default_factory=CommandSpec)
     switching: SwitchingSpec = field(default_factory=SwitchingSpec)
+    wrist: WristSpec = field(default_factory=WristSpec)
     sim: SimSpec = field(default_factory=SimSpec)
 
     def __post_init__(self):

@@ -168,6 +168,9 @@ class Simulation:
     def _reference_now(self, q_meas, v_meas):
         return self.reference(self.t)
 
+    def _after_reference(self, r) -> None:
+        """Hook: the command-following simulation re-initialises the predictor here at a switch."""
+
     def _external_torque(self, q_meas) -> None:
         """Hook for the interaction force (command following)."""
 
@@ -186,6 +189,7 @@ class Simulation:
         qd, qd_dot, qd_ddot = self._reference_now(q, v_meas)
         a_m, lam = cfg.a_m, cfg.lam
         r = (v_meas - qd_dot) + lam * (q - qd)
+        self._after_reference(r)
         f_true = None
         if self.controller.kind == "reference-system":
             f_true = self._f_true((v - qd_dot) + lam * (q - qd), qd_ddot, qd_dot, v)
@@ -296,4 +300,8 @@ class RunResult:
 
 def make_simulation(scenario: Scenario, robot: Robot | None = None) -> Simulation:
     """The simulation a scenario needs (command following and switching have their own)."""
+    if scenario.reference.type == "switching-task":
+        from .command_sim import CommandSimulation
+
+        return CommandSimulation(scenario, robot)
     return Simulation(scenario, robot)
