@@ -20,6 +20,7 @@ from pathlib import Path
 from controllers import ControllerError
 from robots import RobotError
 
+from .dashboard.server import DashboardArgumentError
 from .errors import ScenarioError, UnknownScenario
 
 EXIT_USAGE = 2
@@ -166,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "reproduce": cmd_reproduce,
                    "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
         return handler(args)
-    except (UsageError, ScenarioError, UnknownScenario, RobotError, ControllerError) as exc:
+    except (UsageError, ScenarioError, UnknownScenario, RobotError, ControllerError, DashboardArgumentError) as exc:
         print(f"l1arm: error: {exc}".splitlines()[0], file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -140,6 +140,15 @@ class Simulation:
         self.config = config
         self.controller.set_config(config)
 
+    def set_controller_type(self, kind: str) -> None:
+        """Swap the controller (l1 | pd | reference-system) live; the new one starts from r̂ = r."""
+        if kind == self.controller.kind:
+            return
+        new = make_controller(kind, self.config, self.robot.nv, self.dt)
+        r = self.last.r if self.last is not None else np.zeros(self.robot.nv)
+        new.reset(r)
+        self.controller = new
+
     def set_delay(self, seconds: float, applies_to: str | None = None) -> None:
         self._delay_seconds = max(0.0, float(seconds))
         if applies_to is not None:

@@ -1,0 +1,103 @@
+"""What a browser may set, and how each value is validated and clamped on the server.
+
+viser does not clamp slider values arriving from a browser, so every callback passes its value
+through ``clamp`` or ``choose`` before handing it to the simulation thread.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+from controllers import CONTROLLER_TYPES, REGRESSORS
+from robots import robot_names
+
+MODES = ("drag", "step", "sinusoid", "switching")
+MODE_LABELS = {
+    "drag": "drag-to-command (Section 5, switching)",
+    "step": "trajectory tracking: step",
+    "sinusoid": "trajectory tracking: sinusoid",
+    "switching": "the paper's scripted switching run",
+}
+APPLIES_TO = ("adaptive", "total")
+
+
+@dataclass(frozen=True)
+class Range:
+    low: float
+    high: float
+    step: float
+
+
+RANGES: dict[str, Range] = {
+    "log10_gamma": Range(2.0, 7.0, 0.1),  # Γ from 1e2 to 1e7
+    "omega_c": Range(1.0, 40.0, 0.5),  # [rad/s]
+    "delay_ms": Range(0.0, 400.0, 1.0),  # [ms]
+    "noise": Range(0.0, 0.5, 0.01),  # [rad/s]
+    "f_cr": Range(0.0, 1.0, 0.005),  # [N]
+    "v_cr": Range(0.0, 1.0, 0.005),  # [m/s]
+    "speed": Range(0.1, 4.0, 0.1),  # simulated seconds per wall second
+    "alpha": Range(-2.0, 2.0, 0.1),  # [rad]
+}
+CHOICES: dict[str, tuple[str, ...]] = {
+    "mode": MODES, "controller_type": CONTROLLER_TYPES, "regressor": REGRESSORS, "applies_to": APPLIES_TO,
+}
+
+
+class RefusedValue(ValueError):
+    def __init__(self, name: str, value, expected: str):
+        self.name, self.value, self.expected = name, value, expected
+        super().__init__(f"{name}: expected {expected}, got {value!r}")
+
+
+def clamp(name: str, value) -> float:
+    """The value inside its range; a non-number or non-finite value is refused."""
+    r = RANGES[name]
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise RefusedValue(name, value, f"a number in [{r.low:g}, {r.high:g}]") from None
+    if not math.isfinite(x):
+        raise RefusedValue(name, value, f"a finite number in [{r.low:g}, {r.high:g}]")
+    return min(max(x, r.low), r.high)
+
+
+def choose(name: str, value) -> str:
+    allowed = robot_names() if name == "robot" else CHOICES[name]
+    if value not in allowed:
+        raise RefusedValue(name, value, "one of " + " | ".join(allowed))
+    return value
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything the panel sets; the simulation thread owns the current copy."""
+
+    mode: str = "drag"
+    robot: str = "paper-arm"
+    controller_type: str = "l1"
+    log10_gamma: float = 5.0
+    omega_c: float = 12.0
+    regressor: str = "running-max"
+    delay_ms: float = 0.0
+    applies_to: str = "adaptive"
+    noise: float = 0.0
+    base_motion: bool = False
+    f_cr: float = 0.05
+    v_cr: float = 0.05
+    alpha: float = 1.0
+    speed: float = 1.0
+
+    def with_(self, **changes) -> "Settings":
+        return replace(self, **changes)
+
+    @property
+    def gamma(self) -> float:
+        return 10.0 ** self.log10_gamma
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+#: settings whose change rebuilds the simulation (the others act live)
+REBUILD = {"mode", "robot", "alpha"}

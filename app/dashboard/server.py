@@ -1,0 +1,42 @@
+"""``l1arm dashboard``: serve the interactive dashboard until interrupted."""
+
+from __future__ import annotations
+
+import logging
+import time
+
+from robots import robot_names
+
+from .params import MODES, Settings
+
+
+class DashboardArgumentError(ValueError):
+    pass
+
+
+def settings_from_args(robot: str | None, scenario: str) -> Settings:
+    if robot is not None and robot not in robot_names():
+        raise DashboardArgumentError(f"--robot: unknown robot {robot!r}; the catalog has: {', '.join(robot_names())}")
+    if scenario not in MODES:
+        raise DashboardArgumentError(f"--scenario: expected one of {' | '.join(MODES)}, got {scenario!r}")
+    return Settings(mode=scenario, robot=robot or "paper-arm")
+
+
+def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: bool = False) -> int:
+    if not 0 < port < 65536:
+        raise DashboardArgumentError(f"--port: expected 1..65535, got {port}")
+    settings = settings_from_args(robot, scenario)
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    from .app import DashboardApp
+
+    app = DashboardApp(settings, host=host, port=port, test_mode=test_mode).start()
+    moved = "" if app.port == port else f" (port {port} was busy)"
+    print(f"l1arm dashboard: serving {app.url}{moved} — Ctrl-C to stop", flush=True)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        app.stop()
+    return 0

@@ -1,0 +1,159 @@
+"""The dashboard with a real headless viser server and websocket clients (no browser)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from app.dashboard.app import DashboardApp
+from app.dashboard.params import Settings
+from tests.viser_client import ViserTestClient, free_port, wait_for
+
+
+@pytest.fixture
+def dash():
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    yield app
+    app.stop()
+
+
+def test_binds_loopback_and_reports_its_port(dash):
+    """The server listens on 127.0.0.1 and the URL names the port it really serves."""
+    assert dash.url == f"http://127.0.0.1:{dash.port}"
+    assert dash.server.get_host() == "127.0.0.1"
+
+
+def test_scene_and_panel_arrive(dash):
+    """A client receives the arm's meshes, the wrist gizmo, the panel's sliders and the uPlot charts."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        types = {m.get("type") for m in c.messages}
+        names = {m.get("name", "") for m in c.messages}
+        assert any(n.startswith("/robot/visual") for n in names)
+        assert "/wrist_target" in names and "/floor" in names
+        assert {"GuiSliderMessage", "GuiDropdownMessage", "GuiButtonMessage", "GuiUplotMessage"} <= types
+        labels = {m.get("props", {}).get("label") for m in c.messages}
+        assert {"log10 Γ", "ωc [rad/s]", "Delay [ms]", "F_cr [N]", "Speed ×"} <= labels
+    finally:
+        c.close()
+
+
+def test_slider_changes_the_simulation_parameter(dash):
+    """Moving the Γ slider to 6 makes the running controller's Γ 1e6, without a restart."""
+    c = ViserTestClient(dash.port)
+    try:
+        t_before = dash.loop.sim.t
+        sim_before = dash.loop.sim
+        c.set_gui("log10 Γ", 6.0)
+        assert wait_for(lambda: dash.loop.sim.config.gamma == pytest.approx(1e6))
+        assert dash.loop.sim is sim_before and dash.loop.sim.t > t_before
+        c.set_gui("Delay [ms]", 150.0)
+        assert wait_for(lambda: dash.loop.sim.delay_steps == 150)
+    finally:
+        c.close()
+
+
+def test_out_of_range_values_are_clamped_and_non_finite_refused(dash):
+    """Γ exponent 12 is clamped to 7 (and the widget corrected); NaN and text are refused."""
+    c = ViserTestClient(dash.port)
+    try:
+        uuid = c.gui_uuid("log10 Γ")
+        c.set_gui("log10 Γ", 12.0)
+        assert wait_for(lambda: dash.loop.sim.config.gamma == pytest.approx(1e7))
+        c.until(lambda m: m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid
+                and m["updates"].get("value") == 7.0)
+        c.set_gui("Delay [ms]", -50.0)
+        assert wait_for(lambda: dash.loop.settings.delay_ms == 0.0)
+        refused = dash.panel.refused
+        c.set_gui("ωc [rad/s]", math.nan)
+        assert wait_for(lambda: dash.panel.refused == refused + 1)
+        c.set_gui("ωc [rad/s]", "fast")  # viser itself fails to convert this; nothing reaches the simulation
+        c.pump(0.3)
+        assert dash.loop.sim.config.omega_c == 12.0
+        c.set_gui("Robot", "../../etc/passwd.urdf")
+        assert wait_for(lambda: dash.panel.refused == refused + 2)
+        assert dash.loop.settings.robot == "paper-arm"
+    finally:
+        c.close()
+
+
+def test_divergence_pauses_notifies_and_reset_recovers(dash):
+    """A delay far past the critical one pauses the run, notifies the client; Reset resumes from the start."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.set_gui("Task", "trajectory tracking: sinusoid")
+        assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
+        c.set_gui("Speed ×", 4.0)
+        c.set_gui("Delay [ms]", 400.0)
+        assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
+        assert "diverged" in dash.loop.halted_reason
+        c.until(lambda m: m.get("type") == "NotificationShowMessage" and "diverged" in str(m), timeout=5)
+        t_halt = dash.loop.sim.t
+        c.pump(0.5)
+        assert dash.loop.sim.t == t_halt and np.all(np.isfinite(dash.loop.good.q_pin))
+        c.set_gui("Delay [ms]", 0.0)
+        c.click("Reset")
+        assert wait_for(lambda: not dash.loop.halted_reason and dash.loop.sim.t > 0.2, timeout=10)
+        assert dash.loop.sim.delay_steps == 0
+    finally:
+        c.close()
+
+
+def test_exception_in_simulation_thread_is_reported_and_server_keeps_serving(dash, monkeypatch):
+    """If a step raises, the loop pauses with the message; new clients still connect; Reset rebuilds."""
+    def boom():
+        raise RuntimeError("injected failure")
+    monkeypatch.setattr(dash.loop.sim, "step", boom)
+    assert wait_for(lambda: "injected failure" in dash.loop.halted_reason)
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        c.click("Reset")
+        assert wait_for(lambda: not dash.loop.halted_reason and dash.loop.sim.t > 0.1)
+    finally:
+        c.close()
+
+
+def test_two_clients_drive_one_simulation(dash):
+    """Two clients see one simulation: a change by one reaches the simulation and the other's widget."""
+    a, b = ViserTestClient(dash.port), ViserTestClient(dash.port)
+    try:
+        b.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        uuid = b.gui_uuid("ωc [rad/s]")
+        a.set_gui("ωc [rad/s]", 8.0)
+        assert wait_for(lambda: dash.loop.sim.config.omega_c == 8.0)
+        b.until(lambda m: m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid
+                and m["updates"].get("value") == 8.0)
+        b.set_gui("F_cr [N]", 0.2)
+        assert wait_for(lambda: dash.loop.sim.supervisor.f_cr == 0.2)
+    finally:
+        a.close()
+        b.close()
+
+
+def test_wrist_drag_message_moves_the_target_and_the_arm_follows(dash):
+    """A transform-control update moves the wrist; the supervisor switches to following and the arm moves to it."""
+    c = ViserTestClient(dash.port)
+    try:
+        assert wait_for(lambda: dash.loop.sim.mode == "static", timeout=15)
+        p0 = dash.loop.sim.ee_position
+        target = p0 + np.array([0.0, 0.06, 0.03])
+        c.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target", "wxyz": (1.0, 0.0, 0.0, 0.0),
+                "position": tuple(target.tolist()), "owner": ""})
+        assert wait_for(lambda: np.allclose(dash.loop.sim.wrist_position(), target))
+        assert wait_for(lambda: any(w.to_mode == "follow" for w in dash.loop.sim.supervisor.log), timeout=5)
+        assert wait_for(lambda: np.linalg.norm(dash.loop.sim.ee_position - target) < 0.02, timeout=15)
+    finally:
+        c.close()
+
+
+def test_keeps_real_time_at_speed_one(dash):
+    """At 1× simulated time tracks the wall clock (reported real-time factor near 1)."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.pump(3.0)
+        assert 0.95 < dash.loop.real_time_factor < 1.05
+        assert not dash.loop.behind
+    finally:
+        c.close()

@@ -1,0 +1,95 @@
+"""A minimal viser websocket client for headless dashboard tests (no browser).
+
+Frames: two little-endian uint64 sizes, zstd-compressed msgpack {"messages": [...]}, raw buffers.
+The client first sends a ViewerCameraMessage, or the server stores values but skips callbacks.
+"""
+
+from __future__ import annotations
+
+import math
+import socket
+import time
+
+import msgpack
+import viser
+import zstandard
+from websockets.sync.client import connect
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class ViserTestClient:
+    def __init__(self, port: int):
+        self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["viser-v" + viser.__version__], max_size=None,
+                          open_timeout=10)
+        self._dctx = zstandard.ZstdDecompressor()
+        self.messages: list[dict] = []
+        self.send({"type": "ViewerCameraMessage", "wxyz": (1.0, 0.0, 0.0, 0.0), "position": (0.5, -0.5, 0.4),
+                   "fov": 1.0, "near": 0.01, "far": 100.0, "image_height": 800, "image_width": 1280,
+                   "look_at": (0.0, 0.0, 0.1), "up_direction": (0.0, 0.0, 1.0)})
+
+    def send(self, message: dict) -> None:
+        self.ws.send(msgpack.packb(message))
+
+    def _decode(self, raw: bytes) -> list[dict]:
+        inner = int.from_bytes(raw[0:8], "little")
+        comp = int.from_bytes(raw[8:16], "little")
+        payload = self._dctx.decompress(raw[16:16 + comp], max_output_size=inner)
+        return msgpack.unpackb(payload, raw=False, strict_map_key=False)["messages"]
+
+    def pump(self, seconds: float) -> list[dict]:
+        """Receive for ``seconds``; return the messages received in that time."""
+        got = []
+        end = time.monotonic() + seconds
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            try:
+                raw = self.ws.recv(timeout=left)
+            except TimeoutError:
+                break
+            if isinstance(raw, bytes):
+                got += self._decode(raw)
+        self.messages += got
+        return got
+
+    def until(self, predicate, timeout: float = 10.0) -> dict:
+        end = time.monotonic() + timeout
+        for m in self.messages:
+            if predicate(m):
+                return m
+        while time.monotonic() < end:
+            for m in self.pump(0.2):
+                if predicate(m):
+                    return m
+        raise AssertionError("no matching message arrived")
+
+    def gui_uuid(self, label: str) -> str:
+        m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") == label)
+        return m["uuid"]
+
+    def set_gui(self, label: str, value) -> None:
+        self.send({"type": "GuiUpdateMessage", "uuid": self.gui_uuid(label), "updates": {"value": value}})
+
+    def click(self, label: str) -> None:
+        self.send({"type": "GuiUpdateMessage", "uuid": self.gui_uuid(label), "updates": {"value": True}})
+
+    def close(self) -> None:
+        self.ws.close()
+
+
+def wait_for(predicate, timeout: float = 10.0, interval: float = 0.05) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(interval)
+    return bool(predicate())
+
+
+NAN = math.nan
