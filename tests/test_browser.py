@@ -1,0 +1,116 @@
+"""The dashboard in a real browser: Debian chromium driven by playwright (never `playwright install`)."""
+
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.dashboard.app import DashboardApp
+from app.dashboard.params import Settings
+from tests.viser_client import free_port, wait_for
+
+CHROMIUM = "/usr/bin/chromium"
+ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")]
+ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
+
+
+@pytest.fixture(scope="module")
+def browser_page():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    with sync_api.sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path=CHROMIUM, headless=True,
+                                                   viewport={"width": 1280, "height": 800}, args=ARGS)
+        page = ctx.new_page()
+        page.goto(app.url)
+        page.wait_for_selector('canvas[data-engine^="three.js"]', timeout=30000)
+        page.get_by_text("Reset", exact=True).wait_for(timeout=30000)
+        assert wait_for(lambda: len(app.server.get_clients()) > 0, timeout=15)
+        yield app, page
+        ctx.close()
+    app.stop()
+
+
+def test_page_draws_canvas_and_panel(browser_page):
+    """The page shows the three.js canvas with a size and the panel's labels; a screenshot is saved."""
+    app, page = browser_page
+    box = page.locator('canvas[data-engine^="three.js"]').bounding_box()
+    assert box["width"] > 400 and box["height"] > 300
+    for label in ("log10 Γ", "ωc [rad/s]", "Delay [ms]", "F_cr [N]"):
+        assert page.get_by_text(label, exact=True).count() >= 1
+    time.sleep(1.5)
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "dashboard.png"))
+    assert (ARTIFACTS / "dashboard.png").stat().st_size > 20_000
+
+
+def _fill_slider(page, label: str, value: str) -> None:
+    el_id = page.locator("label", has_text=label).first.get_attribute("for")
+    box = page.locator(f'[id="{el_id}"]').locator("xpath=..").locator("input.mantine-NumberInput-input")
+    box.fill(value)
+    box.press("Enter")
+
+
+def test_gamma_slider_changes_controller_gamma(browser_page):
+    """Typing 6 into the log10 Γ slider's box sets the running controller's Γ to 1e6."""
+    app, page = browser_page
+    _fill_slider(page, "log10 Γ", "6")
+    assert wait_for(lambda: app.loop.sim.config.gamma == pytest.approx(1e6), timeout=10)
+    _fill_slider(page, "log10 Γ", "5")
+    assert wait_for(lambda: app.loop.sim.config.gamma == pytest.approx(1e5), timeout=10)
+
+
+def _project(camera, p_world, width, height):
+    """Pixel of a world point for viser's OpenCV-style camera (vertical fov)."""
+    w, x, y, z = camera.wxyz
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    pc = R.T @ (np.asarray(p_world) - np.asarray(camera.position))
+    f = 0.5 * height / np.tan(0.5 * camera.fov)
+    return np.array([width / 2 + f * pc[0] / pc[2], height / 2 + f * pc[1] / pc[2]])
+
+
+def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
+    """Dragging the wrist gizmo's x arrow moves the target; the supervisor switches to following; the arm moves to it."""
+    app, page = browser_page
+    sim = app.loop.sim
+    assert wait_for(lambda: app.loop.sim.mode == "static", timeout=20)
+    client = next(iter(app.server.get_clients().values()))
+    cam = client.camera
+    gizmo = app.scene.gizmo
+    origin = np.array(gizmo.position)
+    canvas = page.locator('canvas[data-engine^="three.js"]').bounding_box()
+    sx, sy = canvas["width"] / cam.image_width, canvas["height"] / cam.image_height
+    on_arrow = origin + np.array([0.85 * app.scene._gizmo_scale, 0.0, 0.0])
+    start = _project(cam, on_arrow, cam.image_width, cam.image_height) * [sx, sy] + [canvas["x"], canvas["y"]]
+    ahead = _project(cam, on_arrow + [0.05, 0.0, 0.0], cam.image_width, cam.image_height) * [sx, sy] \
+        + [canvas["x"], canvas["y"]]
+    drags = app.scene.drags
+    ee0 = sim.ee_position
+    page.mouse.move(*start)
+    page.mouse.down()
+    page.mouse.move(*ahead, steps=8)
+    page.mouse.up()
+    assert wait_for(lambda: app.scene.drags > drags, timeout=5)
+    target = np.array(app.loop.sim.wrist_position())
+    assert target[0] - origin[0] > 0.01  # moved along +x
+    assert wait_for(lambda: any(w.to_mode == "follow" for w in app.loop.sim.supervisor.log), timeout=5)
+    assert wait_for(lambda: np.linalg.norm(app.loop.sim.ee_position - target) < 0.5 * np.linalg.norm(ee0 - target),
+                    timeout=15)
+    time.sleep(1.0)
+    page.screenshot(path=str(ARTIFACTS / "dashboard_after_drag.png"))
+
+
+def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
+    """With one browser attached and the scene and plots streaming, the real-time factor at 1× is ≥ 0.98."""
+    app, page = browser_page
+    time.sleep(4.0)
+    assert app.loop.real_time_factor >= 0.98
+    assert not app.loop.behind
