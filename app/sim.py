@@ -10,6 +10,7 @@ the total torque, in which case the sampled u_T goes through the delay line (see
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from dataclasses import dataclass
@@ -188,7 +189,8 @@ class Simulation:
         r_dot = (self.plant.a - qd_ddot) + self.config.lam * (v_true - qd_dot)
         return self.config.a_m * r_true + self._u_prev - r_dot
 
-    def step(self) -> StepRecord:
+    def step(self) -> StepRecord | None:
+        """One control period; None (and status ``diverged``) if the state at its start has diverged."""
         sc, cfg = self.scenario, self.config
         q = self.plant.q
         v = self.plant.v
@@ -197,7 +199,10 @@ class Simulation:
         v_meas = v + noise if noisy else v
         qd, qd_dot, qd_ddot = self._reference_now(q, v_meas)
         a_m, lam = cfg.a_m, cfg.lam
-        r = (v_meas - qd_dot) + lam * (q - qd)
+        e = q - qd
+        if self._diverged(e, v):
+            return None
+        r = (v_meas - qd_dot) + lam * e
         self._after_reference(r)
         f_true = None
         if self.controller.kind == "reference-system":
@@ -223,11 +228,10 @@ class Simulation:
             self.plant.step(self.dt, ff, ff_rate, substeps=sc.sim.substeps)
         self._u_prev = u
         ctrl = self.controller
-        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl._r_tilde, ctrl._eta)
+        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl._r_tilde, ctrl.eta_hat)
         self.last = rec
         self.t = (self.k + 1) * self.dt
         self.k += 1
-        self._check_divergence(qd)
         return rec
 
     def _configure_servo(self, sampled: bool) -> None:
@@ -240,15 +244,17 @@ class Simulation:
                 self.plant.set_servo(-self.config.a_m * self.config.lam, -self.config.a_m)
             self._servo_key = key
 
-    def _check_divergence(self, qd) -> None:
-        q_pin, v_pin = self.plant._q, self.plant._v
-        err = float(np.abs(q_pin - self.robot.to_pin(qd)).max())
+    def _diverged(self, e: np.ndarray, v: np.ndarray) -> bool:
+        """Divergence at the start of a period: a non-finite state or |q − qd|∞ past the bound."""
+        err = float(np.abs(e).max())
         bound = self.scenario.sim.divergence_bound
-        if not (err <= bound and math.isfinite(float(v_pin @ v_pin))):  # NaN fails every comparison
-            if not self.plant.is_finite():
-                self._diverge("the state is not finite")
-            else:
-                self._diverge(f"|q − qd|∞ = {err:.3g} rad exceeds the bound {bound:g} rad")
+        if err <= bound and math.isfinite(float(v @ v)):  # NaN fails every comparison
+            return False
+        if not self.plant.is_finite():
+            self._diverge("the state is not finite")
+        else:
+            self._diverge(f"|q − qd|∞ = {err:.3g} rad exceeds the bound {bound:g} rad")
+        return True
 
     def _diverge(self, reason: str) -> None:
         self.status = "diverged"
@@ -264,10 +270,19 @@ class Simulation:
         records = []
         append = records.append
         wall0 = time.perf_counter()
-        for _ in range(steps):
-            append(self.step())
-            if self.status == "diverged":
-                break
+        # The run allocates only acyclic objects: the cyclic collector would rescan the growing
+        # record list again and again (about a quarter of the run's time), so it pauses meanwhile.
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            for _ in range(steps):
+                rec = self.step()
+                if rec is None:
+                    break
+                append(rec)
+        finally:
+            if gc_was_enabled:
+                gc.enable()
         done = len(records)
         arrays = {k: np.array([getattr(rec, k) for rec in records]).reshape(done, n) for k in names}
         t = np.array([rec.t for rec in records])

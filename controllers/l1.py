@@ -130,13 +130,21 @@ class JointController:
 
 
 class L1Controller(JointController):
-    """State predictor, projection-based adaptation of θ̂, σ̂ and C(s) (see module doc)."""
+    """State predictor, projection-based adaptation of θ̂, σ̂ and C(s) (see module doc).
+
+    The state is one (5, n) array S = [r̂; θ̂; σ̂; z1; z2] (z: C(s)'s states, u = z1). Inside the
+    projection's free region, and for r, u, ρ held over the sample, one sample is affine:
+    S⁺ = A(ρ) S + b(ρ) r (+ c(ρ) u_pred when the predictor is fed another u), with A, b built once
+    per ρ and cached; where the projection acts, the same closed form runs per joint.
+    """
 
     kind = "l1"
+    _R, _TH, _SG, _Z1, _Z2 = range(5)
 
     def __init__(self, config: L1Config, n: int, dt: float):
         self._filter = SecondOrderLowPass(config.omega_c, config.zeta, dt, n)
         self._coef_cache: dict[tuple[float, float], tuple[float, float, float, float]] = {}
+        self._matrix_cache: dict[tuple[float, bool], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         super().__init__(config, n, dt)
         self._derive_constants()
 
@@ -144,42 +152,52 @@ class L1Controller(JointController):
         c = self.config
         self._gp = c.gamma * c.p
         self._alpha = c.a_m - c.predictor_gain
-        self._inner_theta = c.theta_bound / math.sqrt(1.0 + c.projection_epsilon)
-        self._inner_sigma = c.sigma_bound / math.sqrt(1.0 + c.projection_epsilon)
+        inner = min(c.theta_bound, c.sigma_bound) / math.sqrt(1.0 + c.projection_epsilon)
+        self._inner = inner
         self._running_max = c.regressor == "running-max"
+        self._Ad = self._filter._Ad
+        self._Bd = self._filter._Bd[:, 0]
+        self._matrix_cache.clear()
+        self._coef_cache.clear()
 
     def reset(self, r0) -> None:
         super().reset(r0)
-        self._r_hat = np.array(r0, dtype=float).reshape(self.n)
-        self._theta = np.zeros(self.n)
-        self._sigma = np.zeros(self.n)
+        self._S = np.zeros((5, self.n))
+        self._S[self._R] = np.asarray(r0, dtype=float).reshape(self.n)
         self._rho = 0.0
-        self._filter.reset()
 
     def reinit_predictor(self, r) -> None:
-        self._r_hat = np.array(r, dtype=float).reshape(self.n)
+        self._S = self._S.copy()
+        self._S[self._R] = np.asarray(r, dtype=float).reshape(self.n)
         self._r_tilde = np.zeros(self.n)
 
     def set_config(self, config: L1Config) -> None:
         old = self.config
         super().set_config(config)
         if (config.omega_c, config.zeta) != (old.omega_c, old.zeta):
-            state = self._filter.state
+            # keep u continuous: the filter's states carry over, with the new dynamics
             self._filter = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, self.n)
-            self._filter._x = state  # keep u continuous: same states, new dynamics
         self._derive_constants()
 
     @property
     def r_hat(self) -> np.ndarray:
-        return self._r_hat.copy()
+        return self._S[self._R].copy()
 
     @property
     def theta_hat(self) -> np.ndarray:
-        return self._theta.copy()
+        return self._S[self._TH].copy()
 
     @property
     def sigma_hat(self) -> np.ndarray:
-        return self._sigma.copy()
+        return self._S[self._SG].copy()
+
+    @property
+    def eta_hat(self) -> np.ndarray:
+        return self._rho * self._S[self._TH] + self._S[self._SG]
+
+    @property
+    def filter_state(self) -> np.ndarray:
+        return self._S[self._Z1:].copy()
 
     @property
     def rho(self) -> float:
@@ -187,62 +205,104 @@ class L1Controller(JointController):
 
     def step(self, r, *, f_true=None, predictor_u=None) -> np.ndarray:
         """One sample: r [rad/s] measured now; returns u to hold over [t, t + dt)."""
-        c = self.config
         r = np.asarray(r, dtype=float)
         r_norm = float(np.abs(r).max())
         rho = self._rho = max(self._rho, r_norm) if self._running_max else r_norm
-        r_tilde = self._r_hat - r
-        self._r_tilde = r_tilde
+        S = self._S
+        self._r_tilde = S[self._R] - r
         # control [15]: u is C(s)'s output now (strictly proper: it does not see this sample's η̂)
-        u = self._filter.output
+        u = S[self._Z1].copy()
         self._u = u
-        u_pred = u if predictor_u is None else np.asarray(predictor_u, dtype=float)
-        self._advance_predictor_and_adaptation(r, r_tilde, rho, u_pred)
-        self._filter.update(self._eta)
+        if float(np.abs(S[self._TH:self._Z1]).max()) < self._inner:
+            folded = predictor_u is None
+            A, b, c = self._matrices(rho, folded)
+            S = A @ S + b[:, None] * r
+            if not folded:
+                S += c[:, None] * np.asarray(predictor_u, dtype=float)
+            self._S = S
+        else:
+            u_pred = u if predictor_u is None else np.asarray(predictor_u, dtype=float)
+            self._projected_step(r, self._r_tilde, rho, u_pred)
         return u
 
-    def _advance_predictor_and_adaptation(self, r, r_tilde, rho, u_pred) -> None:
-        """Predictor [12] and adaptation [13–14] over one sample, exactly for r, u, ρ held.
+    def _matrices(self, rho: float, folded: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A, b, c of S⁺ = A S + b r + c u_pred for ρ held and no projection (cached).
 
-        With η̂ = θ̂ ρ + σ̂ and the projection's scale factors π held over the sample,
-        x = (r̂, η̂) obeys the linear ODE  r̂' = α r̂ − η̂ + u + k r,  η̂' = κ (r̂ − r),
-        α = a_m − k, κ = Γ p (π_θ ρ² + π_σ), whose equilibrium is (r, a_m r + u). It is solved
-        in closed form per joint (Sylvester's formula for the 2×2 exponential); θ̂ and σ̂ then
-        take their shares of ∫ r̃ dt = Δη̂ / κ. Explicit Euler here would need dt ≪ 1 / 1897 s.
+        With x1 = r̂ − r, x2 = η̂ − (a_m r + u) and exp([[α, −1], [κ, 0]] dt) = [[a11, a12], [a21, a22]]:
+        r̂⁺ = r + a11 x1 + a12 x2, Δη̂ = a21 x1 + (a22 − 1) x2, θ̂ and σ̂ take ρ g Δη̂ and g Δη̂
+        (g = Γp / κ, so Δ(ρθ̂ + σ̂) = Δη̂), then C(s): z⁺ = Ad z + Bd η̂⁺.
+        """
+        key = (rho, folded)
+        cached = self._matrix_cache.get(key)
+        if cached is not None:
+            return cached
+        c = self.config
+        a_m = c.a_m
+        kappa = self._gp * (rho * rho + 1.0)
+        a11, a12, a21, a22 = self._transition(self._alpha, kappa)
+        g = self._gp / kappa
+        R, TH, SG, Z1, Z2 = self._R, self._TH, self._SG, self._Z1, self._Z2
+        A = np.zeros((5, 5))
+        b = np.zeros(5)
+        w = np.zeros(5)  # coefficients of u_pred
+        # r̂⁺
+        A[R, R], A[R, TH], A[R, SG] = a11, a12 * rho, a12
+        b[R], w[R] = 1.0 - a11 - a12 * a_m, -a12
+        # Δη̂ as a row over (S, r, u_pred)
+        d_row = np.zeros(5)
+        d_row[R], d_row[TH], d_row[SG] = a21, (a22 - 1.0) * rho, a22 - 1.0
+        d_r, d_w = -a21 - (a22 - 1.0) * a_m, -(a22 - 1.0)
+        A[TH] = d_row * (rho * g)
+        A[TH, TH] += 1.0
+        b[TH], w[TH] = d_r * rho * g, d_w * rho * g
+        A[SG] = d_row * g
+        A[SG, SG] += 1.0
+        b[SG], w[SG] = d_r * g, d_w * g
+        # η̂⁺ = ρ θ̂ + σ̂ + Δη̂
+        eta_row = d_row.copy()
+        eta_row[TH] += rho
+        eta_row[SG] += 1.0
+        Ad, Bd = self._Ad, self._Bd
+        for i, zi in enumerate((Z1, Z2)):
+            A[zi] = Bd[i] * eta_row
+            A[zi, Z1] += Ad[i, 0]
+            A[zi, Z2] += Ad[i, 1]
+            b[zi], w[zi] = Bd[i] * d_r, Bd[i] * d_w
+        if folded:  # the predictor's u is C(s)'s own output z1
+            A[:, Z1] += w
+            w = np.zeros(5)
+        if len(self._matrix_cache) > 256:
+            self._matrix_cache.clear()
+        out = (A, b, w)
+        self._matrix_cache[key] = out
+        return out
+
+    def _projected_step(self, r, r_tilde, rho, u_pred) -> None:
+        """The same closed form per joint, with the projection's scale factors π held over the sample.
+
+        With η̂ = θ̂ ρ + σ̂, x = (r̂, η̂) obeys r̂' = α r̂ − η̂ + u + k r, η̂' = κ (r̂ − r),
+        α = a_m − k, κ = Γ p (π_θ ρ² + π_σ); θ̂ and σ̂ take their shares of ∫ r̃ dt = Δη̂ / κ.
         """
         c = self.config
         gp = self._gp
-        alpha = self._alpha
-        theta, sigma = self._theta, self._sigma
-        # projection scale factors at the start of the sample: 1 well inside the bounds (fast path)
-        if float(np.abs(theta).max()) < self._inner_theta and float(np.abs(sigma).max()) < self._inner_sigma:
-            projected = False
-            pi_theta = pi_sigma = 1.0
-            kappa = gp * (rho * rho + 1.0)
-            a11, a12, a21, a22 = self._transition(alpha, kappa)
-        else:
-            projected = True
-            y_theta = r_tilde * rho
-            pi_theta = _scale(projection(theta, y_theta, c.theta_bound, c.projection_epsilon), y_theta)
-            pi_sigma = _scale(projection(sigma, r_tilde, c.sigma_bound, c.projection_epsilon), r_tilde)
-            kappa = gp * (pi_theta * rho * rho + pi_sigma)
-            a11, a12, a21, a22 = (np.array(col) for col in zip(*(self._transition(alpha, float(kj)) for kj in kappa)))
-        eta = theta * rho + sigma  # with this sample's ρ
-        x2 = eta - (c.a_m * r + u_pred)  # deviation from the equilibrium η̂* = a_m r + u
-        self._r_hat = r + (a11 * r_tilde + a12 * x2)  # r̃ is the deviation from r̂* = r
+        S = self._S
+        theta, sigma = S[self._TH], S[self._SG]
+        y_theta = r_tilde * rho
+        pi_theta = _scale(projection(theta, y_theta, c.theta_bound, c.projection_epsilon), y_theta)
+        pi_sigma = _scale(projection(sigma, r_tilde, c.sigma_bound, c.projection_epsilon), r_tilde)
+        kappa = gp * (pi_theta * rho * rho + pi_sigma)
+        a11, a12, a21, a22 = (np.array(col) for col in zip(*(self._transition(self._alpha, float(kj))
+                                                              for kj in kappa)))
+        x2 = (theta * rho + sigma) - (c.a_m * r + u_pred)
         d_eta = a21 * r_tilde + (a22 - 1.0) * x2
-        if gp > 0.0:
-            # ∫ r̃ dt over the sample = Δη̂ / κ (κ = 0 only where the projection froze both)
-            if projected:
-                integral = d_eta / np.where(kappa > 0.0, kappa, np.inf)
-                theta = np.clip(theta + (gp * rho) * pi_theta * integral, -c.theta_bound, c.theta_bound)
-                sigma = np.clip(sigma + gp * pi_sigma * integral, -c.sigma_bound, c.sigma_bound)
-            else:
-                integral = d_eta * (gp / kappa)
-                theta = theta + rho * integral
-                sigma = sigma + integral
-            self._theta, self._sigma = theta, sigma
-            self._eta = theta * rho + sigma
+        integral = d_eta / np.where(kappa > 0.0, kappa, np.inf)
+        new = np.empty_like(S)
+        new[self._R] = r + (a11 * r_tilde + a12 * x2)
+        new[self._TH] = np.clip(theta + (gp * rho) * pi_theta * integral, -c.theta_bound, c.theta_bound)
+        new[self._SG] = np.clip(sigma + gp * pi_sigma * integral, -c.sigma_bound, c.sigma_bound)
+        eta_new = new[self._TH] * rho + new[self._SG]
+        new[self._Z1:] = self._Ad @ S[self._Z1:] + self._filter._Bd * eta_new
+        self._S = new
 
     def _transition(self, alpha: float, kappa: float) -> tuple[float, float, float, float]:
         """exp([[α, −1], [κ, 0]] dt) as (a11, a12, a21, a22), cached by (α, κ)."""
@@ -264,11 +324,9 @@ class L1Controller(JointController):
         l1, l2 = 0.5 * (alpha + disc), 0.5 * (alpha - disc)
         if abs(l1 - l2) < 1e-9 * max(1.0, abs(alpha)):  # repeated root λ = α/2
             e = math.exp(0.5 * alpha * dt)
-            out = (e * (1.0 - 0.5 * alpha * dt), e * dt)
-        else:
-            e1, e2 = cmath.exp(l1 * dt), cmath.exp(l2 * dt)
-            out = (((l1 * e2 - l2 * e1) / (l1 - l2)).real, ((e1 - e2) / (l1 - l2)).real)
-        return out
+            return e * (1.0 - 0.5 * alpha * dt), e * dt
+        e1, e2 = cmath.exp(l1 * dt), cmath.exp(l2 * dt)
+        return ((l1 * e2 - l2 * e1) / (l1 - l2)).real, ((e1 - e2) / (l1 - l2)).real
 
 
 def _scale(projected: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -74,15 +74,30 @@ def test_predictor_and_adaptation_are_exact_over_a_sample(rho_r):
     cfg = L1Config(regressor="instantaneous")
     ctrl = L1Controller(cfg, 1, 0.001)
     ctrl.reset(np.array([0.0]))
-    ctrl._r_hat = np.array([0.3])
-    ctrl._theta = np.array([0.2])
-    ctrl._sigma = np.array([-0.4])
-    ctrl._filter.reset(np.array([0.7]))
+    ctrl._S[:, 0] = [0.3, 0.2, -0.4, 0.7, 0.0]  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
     r = np.array([rho_r])
     u = ctrl.step(r)
     expected = _continuous_reference(cfg, rho_r, 0.7, 0.2, -0.4, 0.3, abs(rho_r), 0.001)
     assert u[0] == pytest.approx(0.7)
     np.testing.assert_allclose([ctrl.r_hat[0], ctrl.theta_hat[0], ctrl.sigma_hat[0]], expected, rtol=1e-7, atol=1e-9)
+
+
+def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
+    """The per-joint closed form (used near the bounds) and the cached affine map agree when Proj = identity."""
+    rng = np.random.default_rng(5)
+    for folded in (True, False):
+        a = L1Controller(L1Config(), 3, 0.001)
+        a._S = rng.normal(size=(5, 3))
+        a._rho = 1.7
+        b = L1Controller(L1Config(), 3, 0.001)
+        b._S = a._S.copy()
+        b._rho = 1.7
+        r = rng.normal(size=3)
+        w = None if folded else rng.normal(size=3)
+        a.step(r, predictor_u=w)
+        b._rho = max(b._rho, float(np.abs(r).max()))
+        b._projected_step(r, b._S[0] - r, b._rho, b._S[3].copy() if folded else w)
+        np.testing.assert_allclose(a._S, b._S, rtol=1e-10, atol=1e-12)
 
 
 def test_estimates_move_toward_a_constant_disturbance():
