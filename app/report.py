@@ -84,7 +84,10 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
     worst = max(settle.values())
     rows.append(Row("steps α ∈ {0.5, 1, 1.5, 2}", "max 2 % settling time [s]", f"{worst:.3f}", "4.45",
                     "per α: " + ", ".join(f"{a:g}: {s:.3f}" for a, s in settle.items())))
-    rows.append(Row("steps α ∈ {0.5, 1, 1.5, 2}", "max overshoot [fraction of α]", f"{max(over.values()):.4f}", "0 (none)"))
+    over_joint = {a: summarize(r)["overshoot"] for a, r in steps.items()}
+    rows.append(Row("steps α ∈ {0.5, 1, 1.5, 2}", "max overshoot [fraction of α]", f"{max(over.values()):.4f}", "0 (none)",
+                    "per α (q1, q2, q3): " + "; ".join(f"{a:g}: " + ", ".join(f"{x:.3f}" for x in o)
+                                                       for a, o in over_joint.items())))
     figures.append(plot_steps(steps, out_dir / "fig3_steps.png").name)
 
     # -- Section 4.1: sinusoid, and where its gap comes from ------------------------------------
@@ -161,9 +164,13 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
         pass
 
     gap_sin = s_sin["max_rms_error"] / 0.0589
+    overshooting = [f"α = {a:g} on q{j + 1} ({x * 100:.1f} %)" for a, o in over_joint.items()
+                    for j, x in enumerate(o) if x > 1e-3]
     text = _render(rows, figures, started, {
         "sin": s_sin, "ref": ref, "g7": g7, "gap_sin": gap_sin, "crit12": crit12, "crit8": crit8,
         "rip": (rip0, rip150, rip180, rip180p), "extra_notes": extra_notes,
+        "worst_settle": worst, "over_text": ", ".join(overshooting),
+        "rms180p": summarize(d180p)["max_rms_error"],
     })
     path = out_dir / "report.md"
     path.write_text(text, encoding="utf-8")
@@ -213,12 +220,22 @@ def _render(rows: list[Row], figures: list[str], started, ctx) -> str:
         "  estimation bandwidth grows only as √Γ). The rest of the gap is the model: the paper does not",
         "  give the links' cross-section or inertia; its Simulink arm is not this one. We did not tune",
         "  the model to meet the paper's number.",
-        "- **Steps**: the paper's objectives (settling < 5 s, no overshoot) are met; the settling time",
-        "  is dominated by A_m = −5 and Λ = I, which both models share, so it lands near 4.45 s.",
+        f"- **Steps**: every step settles within {ctx['worst_settle']:.2f} s (objective < 5 s, paper 4.45 s):",
+        "  the settling time is set by A_m = −5 and Λ = I, which both models share. "
+        + (f"The paper reports no overshoot; here {ctx['over_text']} overshoots. The start is the upright"
+           " pose, an unstable equilibrium under gravity: on a small step the shoulder falls past its"
+           " target before the estimates have caught up (ρ, the running maximum of ‖r‖∞, is small,"
+           " so the adaptation is slower); larger steps start with a larger ρ." if ctx["over_text"] else
+           "No step overshoots, as in the paper."),
         f"- **Delay**: ripple in u (RMS of u minus its 0.5 s moving average) is {rip0:.4f} N m without",
         f"  delay, {rip150:.4f} at 150 ms and {rip180:.4f} at 180 ms: the oscillation the paper shows in Fig. 5",
-        f"  appears; feeding the predictor the delayed u brings it to {rip180p:.4f}. The RMS error changes",
-        "  little up to 180 ms, as in the paper. The critical delay is of the paper's order and rises",
+        "  appears. " + (f"Feeding the predictor the delayed u brings it to {rip180p:.4f}." if rip180p < rip180 else
+                         f"Feeding the predictor the delayed u (our reading of the paper's remedy) does not help"
+                         f" here: the ripple becomes {rip180p:.4f} N m and the RMS error {ctx['rms180p']:.4f}. The"
+                         " paper gives no details of its ref. [45]; with u delayed in eq. 12 the estimate learns"
+                         " f alone and its compensation then reaches the arm a delay late. The option is kept for"
+                         " study, off by default."),
+        "  The RMS error changes little up to 180 ms, as in the paper. The critical delay is of the paper's order and rises",
         f"  with a lower ωc, as the paper reports ({ctx['crit12'].bounded_max * 1e3:.0f} → "
         f"{ctx['crit8'].bounded_max * 1e3:.0f} ms here against 233 → 275 ms).",
         "  A delay on the whole u_T is not tolerated at all on this arm (the A_m r part acts through the",
