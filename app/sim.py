@@ -150,6 +150,12 @@ class Simulation:
         new.reset(r)
         self.controller = new
 
+    def set_step_alpha(self, alpha: float) -> None:
+        """Move a step reference's target to q(0) + α live (the run continues from where it is)."""
+        if self.scenario.reference.type != "step":
+            raise ValueError(f"set_step_alpha: the reference is {self.scenario.reference.type!r}, not a step")
+        self.reference = ConstantReference(self.q0 + float(alpha))
+
     def set_delay(self, seconds: float, applies_to: str | None = None) -> None:
         self._delay_seconds = max(0.0, float(seconds))
         if applies_to is not None:

@@ -20,6 +20,7 @@ import numpy as np
 
 from app.scenario import load_scenario
 from app.sim import make_simulation
+from robots import load_robot
 
 from .inbox import Inbox
 from .params import REBUILD, Settings
@@ -47,8 +48,8 @@ class Snapshot:
     mode: str
 
 
-def build_simulation(settings: Settings):
-    """The Simulation for a panel mode, with the settings' parameters applied."""
+def build_simulation(settings: Settings, robot=None):
+    """The Simulation for a panel mode, with the settings' parameters applied (``robot``: a loaded one to reuse)."""
     s = settings
     paper = s.robot == "paper-arm"
     ov = [f"robot={s.robot}", "duration=1e9", f"controller.type={s.controller_type}",
@@ -63,7 +64,7 @@ def build_simulation(settings: Settings):
         ov += ["reference.offset=home", "reference.amplitude=0.3", "initial.q=reference"]
     if s.mode == "switching" and not paper:
         ov += ["initial.q=home"]
-    return make_simulation(load_scenario(s.mode, ov))
+    return make_simulation(load_scenario(s.mode, ov), robot)
 
 
 class PlotBuffer:
@@ -131,6 +132,7 @@ class SimulationLoop:
         self._thread: threading.Thread | None = None
         self.ticks = 0
         self.errors = 0
+        self._robots: dict[str, object] = {}  # loaded once per catalog name
         self._rebuild()
 
     # -- life cycle -------------------------------------------------------------------------
@@ -145,7 +147,10 @@ class SimulationLoop:
             self._thread.join(timeout=5)
 
     def _rebuild(self) -> None:
-        self.sim = build_simulation(self.settings)
+        robot = self._robots.get(self.settings.robot)
+        if robot is None:
+            robot = self._robots[self.settings.robot] = load_robot(self.settings.robot)
+        self.sim = build_simulation(self.settings, robot)
         self.plots = PlotBuffer(self.sim.robot.nv)
         self.good = self._snapshot()
         self.halted_reason = ""
@@ -206,6 +211,8 @@ class SimulationLoop:
             sim.set_base_motion(s.base_motion)
         if changed & {"f_cr", "v_cr"} and hasattr(sim, "set_thresholds"):
             sim.set_thresholds(s.f_cr, s.v_cr)
+        if "alpha" in changed and s.mode == "step":
+            sim.set_step_alpha(s.alpha)
         if "speed" in changed:
             self._anchor()
 

@@ -81,7 +81,7 @@ class Panel:
                 return
             label = event.target.value
             mode = next((m for m in MODES if MODE_LABELS[m] == label), None)
-            self._hand_over("mode", mode, lambda v: choose("mode", v), event.target, MODE_LABELS)
+            self._hand_over("mode", mode)
 
         for key, handle in (("controller_type", self.controller_type), ("regressor", self.regressor),
                             ("applies_to", self.applies_to), ("robot", self.robot)):
@@ -127,11 +127,11 @@ class Panel:
         def _(event):
             if _from_server(event):
                 return
-            self._hand_over(key, event.target.value, lambda v: choose(key, v), event.target)
+            self._hand_over(key, event.target.value)
 
-    def _hand_over(self, key, value, validate, handle, labels=None) -> None:
+    def _hand_over(self, key, value) -> None:
         try:
-            value = validate(value)
+            value = choose(key, value)
         except RefusedValue as exc:
             self.refused += 1
             self._notify_refused(None, str(exc))

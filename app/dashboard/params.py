@@ -100,4 +100,4 @@ class Settings:
 
 
 #: settings whose change rebuilds the simulation (the others act live)
-REBUILD = {"mode", "robot", "alpha"}
+REBUILD = {"mode", "robot"}
