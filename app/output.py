@@ -10,7 +10,6 @@ from .sim import RunResult
 
 
 def write_trajectory_csv(result: RunResult, path: Path) -> Path:
-    n = result.q.shape[1]
     cols = [("t", result.t[:, None])]
     for name in ("q", "qd", "v", "u", "u_total", "r_tilde", "eta_hat"):
         cols.append((name, getattr(result, name)))

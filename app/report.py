@@ -212,7 +212,7 @@ def _render(rows: list[Row], figures: list[str], started, ctx) -> str:
         "## Where and why the numbers differ",
         "",
         f"- **Sinusoid RMS** ({s['max_rms_error']:.4f} against the paper's 0.0589, ×{ctx['gap_sin']:.1f}). The",
-        f"  largest error is the shoulder's. The reference system — the Γ → ∞ limit, with η̂ replaced by",
+        "  largest error is the shoulder's. The reference system — the Γ → ∞ limit, with η̂ replaced by",
         f"  the true f — reaches only {ref['max_rms_error']:.4f} on the shoulder with the same A_m, Λ and",
         "  C(s): the filter C(s) (ωc = 12) cannot pass the fast part of f that this model's inertia and",
         "  gravity produce, so no adaptation gain can close the gap on this model. Raising Γ to 1e7",

@@ -1,12 +1,12 @@
 """Scenario: frozen dataclasses loaded from YAML with ``yaml.safe_load``, strictly.
 
 An unknown key, a missing required key or a value of the wrong kind is a ``ScenarioError``
-naming the file (or ``--set``) and the dotted key. ``--set a.b=value`` overrides are applied to
-the raw mapping before validation, so they are checked exactly like the file.
+naming the file (or ``--set``) and the dotted key (the mechanics are in ``strict_yaml``).
+``--set a.b=value`` overrides are applied to the raw mapping before validation, so they are
+checked exactly like the file.
 """
 
 import dataclasses
-import math
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,14 +17,13 @@ from controllers import CONTROLLER_TYPES, REGRESSORS, L1Config
 from robots import robot_names
 
 from .errors import ScenarioError, UnknownScenario
+from .strict_yaml import Invalid as _Invalid
+from .strict_yaml import JointSpec, apply_overrides, build
+from .strict_yaml import choice as _choice
+from .strict_yaml import finite as _finite
+from .strict_yaml import joint_spec as _joint_spec
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
-JointSpec = typing.Union[str, list]  # "zero" | "home" | "reference" | list of numbers
-
-
-class _Invalid(Exception):
-    def __init__(self, key: str, message: str):
-        self.key, self.message = key, message
 
 
 @dataclass(frozen=True)
@@ -227,137 +226,6 @@ class Scenario:
         return dataclasses.replace(self, **sections)
 
 
-# -- validation helpers (raise _Invalid; the loader adds the source) -----------------------------
-def _finite(key, value, minimum=None, strict=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise _Invalid(key, f"expected a finite number, got {value!r}")
-    if minimum is not None and (value <= minimum if strict else value < minimum):
-        raise _Invalid(key, f"expected a number {'>' if strict else '>='} {minimum:g}, got {value!r}")
-
-
-def _choice(key, value, allowed):
-    if value not in allowed:
-        raise _Invalid(key, f"expected one of {' | '.join(allowed)}, got {value!r}")
-
-
-def _joint_spec(key, value, words):
-    if isinstance(value, str):
-        if value not in words:
-            raise _Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {value!r}")
-        return
-    if not isinstance(value, list) or not value:
-        raise _Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {value!r}")
-    for x in value:
-        _finite(key, x)
-
-
-# -- the strict loader -------------------------------------------------------------------------
-def _coerce(key: str, tp, value):
-    origin = typing.get_origin(tp)
-    if tp is float:
-        if isinstance(value, str):  # YAML 1.1 reads 1e5 (no dot) as a string
-            try:
-                return float(value.strip())
-            except ValueError:
-                pass
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise _Invalid(key, f"expected a number, got {value!r}")
-        return float(value)
-    if tp is int:
-        if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, float) and value.is_integer())):
-            raise _Invalid(key, f"expected an integer, got {value!r}")
-        return int(value)
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise _Invalid(key, f"expected true or false, got {value!r}")
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise _Invalid(key, f"expected a string, got {value!r}")
-        return value
-    if tp is JointSpec:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            return [float(value)]
-        if isinstance(value, str):
-            try:
-                return [float(value.strip())]
-            except ValueError:
-                pass
-        if isinstance(value, list):
-            return [_coerce(key, float, x) for x in value]
-        return value
-    if origin is typing.Union:  # Optional[float]
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        return None if value is None else _coerce(key, args[0], value)
-    if dataclasses.is_dataclass(tp):
-        return _build(tp, value, key)
-    raise _Invalid(key, f"unsupported type {tp!r}")  # pragma: no cover
-
-
-def _build(cls, data, prefix: str = ""):
-    if not isinstance(data, dict):
-        raise _Invalid(prefix or "<top>", f"expected a mapping, got {data!r}")
-    hints = typing.get_type_hints(cls)
-    names = {f.name: f for f in dataclasses.fields(cls)}
-    for key in data:
-        if key not in names:
-            dotted = f"{prefix}.{key}" if prefix else str(key)
-            raise _Invalid(dotted, f"unknown key; allowed here: {', '.join(names)}")
-    kwargs = {}
-    for name, f in names.items():
-        dotted = f"{prefix}.{name}" if prefix else name
-        if name in data:
-            kwargs[name] = _coerce(dotted, hints[name], data[name])
-        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-            raise _Invalid(dotted, "missing key (required)")
-    try:
-        return cls(**kwargs)
-    except _Invalid:
-        raise
-    except ValueError as exc:  # InvalidParameter from the controller config names its key
-        key = getattr(exc, "name", prefix or "<top>")
-        expected = getattr(exc, "expected", None)
-        message = f"expected {expected}, got {exc.value!r}" if expected else str(exc)
-        raise _Invalid(key, message) from None
-
-
-def parse_override(text: str) -> tuple[str, object]:
-    """'a.b=value' -> ('a.b', value parsed as YAML scalar/list)."""
-    if "=" not in text:
-        raise ScenarioError("--set", text, "expected KEY=VALUE")
-    key, raw = text.split("=", 1)
-    key = key.strip()
-    if not key:
-        raise ScenarioError("--set", text, "expected KEY=VALUE")
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else raw
-    except yaml.YAMLError:
-        value = raw
-    return key, value
-
-
-def apply_overrides(raw: dict, overrides: list[str]) -> dict:
-    out = _deep_copy(raw)
-    for text in overrides:
-        key, value = parse_override(text)
-        parts = key.split(".")
-        node = out
-        for part in parts[:-1]:
-            child = node.get(part)
-            if child is None:
-                child = {}
-                node[part] = child
-            if not isinstance(child, dict):
-                raise ScenarioError("--set", key, f"{part!r} is not a section")
-            node = child
-        node[parts[-1]] = value
-    return out
-
-
-def _deep_copy(d):
-    return {k: _deep_copy(v) if isinstance(v, dict) else (list(v) if isinstance(v, list) else v) for k, v in d.items()}
-
-
 def builtin_names() -> list[str]:
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
 
@@ -390,13 +258,13 @@ def scenario_from_dict(raw: dict, source: str, overrides: list[str] | None = Non
     if overrides:
         data = apply_overrides(raw, overrides)
         try:
-            _build(Scenario, data)
+            build(Scenario, data)
         except _Invalid as exc:
             in_override = any(t.split("=", 1)[0].strip() == exc.key or exc.key.startswith(t.split("=", 1)[0].strip())
                               for t in overrides)
             raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
     try:
-        return _build(Scenario, data)
+        return build(Scenario, data)
     except _Invalid as exc:
         raise ScenarioError(source, exc.key, exc.message) from None
 

@@ -65,7 +65,7 @@ class L1Config:
         if self.k_sp is not None:
             k = check_positive("controller.k_sp", self.k_sp, allow_zero=True)
             if not a_m - k < 0.0:
-                raise InvalidParameter("controller.k_sp", self.k_sp, f"a value making a_m - k_sp < 0")
+                raise InvalidParameter("controller.k_sp", self.k_sp, "a value making a_m - k_sp < 0")
 
     @property
     def predictor_gain(self) -> float:
