@@ -157,3 +157,17 @@ def test_keeps_real_time_at_speed_one(dash):
         assert not dash.loop.behind
     finally:
         c.close()
+
+
+def test_wrist_dragged_far_away_is_clamped_to_the_workspace_box(dash):
+    """A gizmo position 100 m away is clamped on the server to the box around the arm."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        c.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target", "wxyz": (1.0, 0.0, 0.0, 0.0),
+                "position": (100.0, -100.0, 50.0), "owner": ""})
+        lo, hi = dash.scene.wrist_box
+        assert wait_for(lambda: np.allclose(dash.loop.sim.wrist_position(), [hi[0], lo[1], hi[2]]))
+        assert np.allclose(dash.scene.gizmo.position, [hi[0], lo[1], hi[2]])
+    finally:
+        c.close()

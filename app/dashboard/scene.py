@@ -47,6 +47,8 @@ class SceneView:
                                                     cell_size=reach / 5, position=(0.0, 0.0, floor_z))
             self.wrist_ball.radius = 0.03 * reach
             self._gizmo_scale = 0.35 * reach
+            # the wrist may be dragged anywhere within this box [m] (clamped on the server)
+            self.wrist_box = (np.array([-1.5 * reach, -1.5 * reach, floor_z]), np.array([1.5 * reach, 1.5 * reach, 2.0 * reach]))
         self._ee_trail.clear()
         self._wrist_trail.clear()
         if self.gizmo is not None:
@@ -57,11 +59,16 @@ class SceneView:
                 "/wrist_target", scale=self._gizmo_scale, disable_rotations=True, position=tuple(p_ee))
 
             @self.gizmo.on_update
-            def _(event) -> None:  # hand the position over; never step here
+            def _(event) -> None:  # validate, clamp, hand the position over; never step here
                 pos = np.asarray(event.target.position, dtype=float)
-                if np.all(np.isfinite(pos)):
-                    self.drags += 1
-                    self.inbox.put("wrist", pos)
+                if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+                    return
+                lo, hi = self.wrist_box
+                clamped = np.clip(pos, lo, hi)
+                if not np.array_equal(clamped, pos):
+                    event.target.position = tuple(clamped)  # put the gizmo back inside the box
+                self.drags += 1
+                self.inbox.put("wrist", clamped)
 
     @staticmethod
     def _reach(robot) -> float:
