@@ -74,14 +74,18 @@ def _component_times() -> dict:
     from controllers import L1Config, L1Controller
     from robots import Plant, load_robot
 
-    robot = load_robot("paper-arm")
-    m, d = robot.model, robot.model.createData()
-    q, v, tau = pin.neutral(m), np.zeros(3), np.zeros(3)
     n = 20000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        pin.aba(m, d, q, v, tau)
-    aba = (time.perf_counter() - t0) / n
+    aba_by_robot = {}
+    for name in ("paper-arm", "ur5", "panda"):
+        rb = load_robot(name)
+        m, d = rb.model, rb.model.createData()
+        q, z = pin.neutral(m), np.zeros(m.nv)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            pin.aba(m, d, q, z, z)
+        aba_by_robot[name] = 1e6 * (time.perf_counter() - t0) / n
+    robot = load_robot("paper-arm")
+    tau = np.zeros(3)
     ctrl = L1Controller(L1Config(), 3, 0.001)
     r = np.array([0.1, -0.2, 0.05])
     t0 = time.perf_counter()
@@ -94,7 +98,8 @@ def _component_times() -> dict:
     for _ in range(n // 2):
         plant.step(0.001, tau, tau, substeps=2)
     p = (time.perf_counter() - t0) / (n // 2)
-    return {"pin_aba_us": aba * 1e6, "l1_controller_step_us": c * 1e6, "plant_period_2_substeps_us": p * 1e6}
+    return {"pin_aba_us": aba_by_robot["paper-arm"], "pin_aba_us_by_robot": aba_by_robot,
+            "l1_controller_step_us": c * 1e6, "plant_period_2_substeps_us": p * 1e6}
 
 
 def run_bench(quick: bool = False) -> dict:
@@ -119,8 +124,9 @@ def format_bench(b: dict) -> str:
         lines.append(f"  {s['scenario']:16s} {s['robot']:10s} {s['sim_time']:6.1f} {s['wall_time']:7.3f} "
                      f"{s['real_time_factor']:11.1f} {s['us_per_step']:8.1f}")
     c = b["components"]
-    lines.append(f"components: pin.aba {c['pin_aba_us']:.2f} us, L1 step {c['l1_controller_step_us']:.1f} us, "
-                 f"plant period (2 sub-steps) {c['plant_period_2_substeps_us']:.1f} us")
+    lines.append("components: pin.aba " + ", ".join(f"{k} {v:.2f} us" for k, v in c["pin_aba_us_by_robot"].items())
+                 + f"; L1 step {c['l1_controller_step_us']:.1f} us; plant period (2 sub-steps, paper arm) "
+                 f"{c['plant_period_2_substeps_us']:.1f} us; the rest of a period is the simulation's Python")
     for a in b["accuracy"]:
         lines.append(f"accuracy {a['scenario']}: dt {a['dt'] * 1e3:g} ms x {a['substeps']} sub-steps against "
                      f"{a['quarter_dt'] * 1e3:g} ms (target {b['accuracy_target'] * 100:g} %): "
