@@ -112,6 +112,8 @@ def run_bench(quick: bool = False) -> dict:
     except Exception:  # noqa: BLE001 - the scenario exists once Section 5 is built
         pass
     acc = [accuracy(n, 2.0 if quick else None) for n in ("step", "sinusoid")]
+    if not quick:
+        acc.append(accuracy("switching"))
     return {"machine": {"python": platform.python_version(), "processor": platform.machine()},
             "speed": speed, "components": _component_times(), "accuracy": acc,
             "accuracy_target": ACCURACY_TARGET}
