@@ -26,6 +26,14 @@ class Panel:
         gui = server.gui
         self.handles = {}
         self.status = gui.add_markdown("starting…")
+        with gui.add_folder("What am I looking at?", expand_by_default=False):
+            gui.add_markdown(
+                "**Drag-to-command**: pull the arrows of the target at the end effector. The wrist (orange)"
+                " pulls the end effector through a spring, F = k_s (p_wrist − p_ee) (red line). Above F_cr the"
+                " supervisor switches to *command following* (qd from eq. 35); when force and speed fall below"
+                " F_cr and V_cr it returns to *static positioning*.  \n"
+                "Blue trail: end effector; orange trail: wrist. Plots: the last 10 s.  \n"
+                "Try a delay near 200 ms in the sinusoid, or `pd` against `l1`.")
         with gui.add_folder("Run"):
             self.pause = gui.add_button("Pause")
             self.resume = gui.add_button("Resume")
@@ -166,29 +174,30 @@ class Panel:
         self.plots = {}
         gui = self.server.gui
         x = np.zeros(2)
-        axes = (uplot.Axis(), uplot.Axis())
+        axes = (uplot.Axis(label="t [s]"), uplot.Axis())
+        scales = {"x": uplot.Scale(time=False, auto=True)}  # seconds, not dates
         with self.plots_folder:
             series = [uplot.Series(label="t [s]")]
             for j in range(n):
                 series.append(uplot.Series(label=f"q{j + 1}", stroke=COLORS[j % 7], width=1.5))
                 series.append(uplot.Series(label=f"q{j + 1}d", stroke=COLORS[j % 7], width=1.0, dash=[6, 4]))
             self.plots["q"] = gui.add_uplot(tuple([x] * (1 + 2 * n)), tuple(series), title="q (solid) vs qd (dashed) [rad]",
-                                            axes=axes, aspect=1.6)
+                                            axes=axes, scales=scales, aspect=1.6)
             series = [uplot.Series(label="t [s]")] + [uplot.Series(label=f"u{j + 1}", stroke=COLORS[j % 7], width=1.2)
                                                        for j in range(n)]
             self.plots["u"] = gui.add_uplot(tuple([x] * (1 + n)), tuple(series), title="adaptive torque u [N m]",
-                                            axes=axes, aspect=1.6)
+                                            axes=axes, scales=scales, aspect=1.6)
             series = [uplot.Series(label="t [s]"),
                       uplot.Series(label="|F| [N]", stroke="#d62728", width=1.5),
                       uplot.Series(label="F_cr", stroke="#d62728", width=1.0, dash=[4, 4]),
                       uplot.Series(label="|v_ee| [m/s]", stroke="#1f77b4", width=1.5),
                       uplot.Series(label="V_cr", stroke="#1f77b4", width=1.0, dash=[4, 4])]
             self.plots["force"] = gui.add_uplot(tuple([x] * 5), tuple(series), title="force and end-effector speed",
-                                                axes=axes, aspect=1.6)
+                                                axes=axes, scales=scales, aspect=1.6)
             series = [uplot.Series(label="t [s]")] + [uplot.Series(label=f"r̃{j + 1}", stroke=COLORS[j % 7], width=1.2)
                                                        for j in range(n)]
             self.plots["r_tilde"] = gui.add_uplot(tuple([x] * (1 + n)), tuple(series), title="prediction error r̃",
-                                                  axes=axes, aspect=1.6)
+                                                  axes=axes, scales=scales, aspect=1.6)
         self._plot_n = n
 
     def plot(self, buf, settings: Settings) -> None:
