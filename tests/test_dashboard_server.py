@@ -171,3 +171,20 @@ def test_wrist_dragged_far_away_is_clamped_to_the_workspace_box(dash):
         assert np.allclose(dash.scene.gizmo.position, [hi[0], lo[1], hi[2]])
     finally:
         c.close()
+
+
+def test_status_says_so_when_real_time_cannot_be_kept(dash, monkeypatch):
+    """If a period costs more wall time than it simulates, the status line warns instead of drifting silently."""
+    import time as _time
+
+    real_step = dash.loop.sim.step
+
+    def slow_step():
+        _time.sleep(0.002)  # 2 ms of wall time per 1 ms period
+        return real_step()
+
+    monkeypatch.setattr(dash.loop.sim, "step", slow_step)
+    assert wait_for(lambda: "cannot keep real time" in dash.loop.status_text(), timeout=10)
+    assert dash.loop.real_time_factor < 0.9
+    assert "cannot keep real time" in dash.panel.status.content or wait_for(
+        lambda: "cannot keep real time" in dash.panel.status.content, timeout=2)
