@@ -113,7 +113,7 @@ class Simulation:
         self._noise_next = 0.0
         self._delay_seconds = sc.delay.seconds
         self._applies_to = sc.delay.applies_to
-        self.delay_line = DelayLine(self.delay_steps, n)
+        self.delay_line = DelayLine(self.delay_steps, 2 * n)  # (u, du/dt) per period
         self._noise_amplitude = sc.noise.velocity
         self._noise_hold = sc.noise.hold
         self._base_motion = sc.base_motion.enabled
@@ -216,21 +216,25 @@ class Simulation:
         total_through_delay = self._applies_to == "total" and self.delay_line.steps > 0
         predictor_u = None
         if sc.delay.in_predictor and not total_through_delay and self.delay_line.steps > 0:
-            predictor_u = self.delay_line.peek()  # the u the plant receives this period
+            predictor_u = self.delay_line.peek()[: self.robot.nv]  # the u the plant receives this period
         u = self.controller.step(r, f_true=f_true, predictor_u=predictor_u)
         u_total = u + a_m * r
         self._external_torque(q)
         if self._base_motion:
             self.plant.set_base_acceleration(base_acceleration(sc.base_motion, self.t + 0.5 * self.dt))
         self._configure_servo(total_through_delay)
-        if total_through_delay:
-            u_applied = self.delay_line.push(u_total)
+        if total_through_delay:  # the sampled u_T, held over each period
+            u_applied = self.delay_line.push(np.concatenate((u_total, np.zeros(self.robot.nv))))[: self.robot.nv]
             self.plant.step(self.dt, u_applied, substeps=sc.sim.substeps)
         else:
-            u_applied = self.delay_line.push(u)
+            # u and its rate travel the delay line together: the plant ramps u over the period
+            # as C(s)'s continuous output does (a hold of u would lag it by half a period)
+            n = self.robot.nv
+            delayed = self.delay_line.push(np.concatenate((u, self.controller._u_rate)))
+            u_applied = delayed[:n]
             # u_T = u + a_m (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
             ff = u_applied + a_m * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
-            ff_rate = a_m * (-qd_ddot - lam * qd_dot)
+            ff_rate = delayed[n:] + a_m * (-qd_ddot - lam * qd_dot)
             self.plant.step(self.dt, ff, ff_rate, substeps=sc.sim.substeps)
         self._u_prev = u
         ctrl = self.controller

@@ -99,6 +99,7 @@ class JointController:
     # state every controller exposes (copies)
     def reset(self, r0) -> None:
         self._u = np.zeros(self.n)
+        self._u_rate = np.zeros(self.n)
         self._eta = np.zeros(self.n)
         self._r_tilde = np.zeros(self.n)
 
@@ -116,6 +117,11 @@ class JointController:
     @property
     def u(self) -> np.ndarray:
         return self._u.copy()
+
+    @property
+    def u_rate(self) -> np.ndarray:
+        """du/dt at the sample (C(s)'s output is continuous: the plant may ramp u over the sample)."""
+        return self._u_rate.copy()
 
     @property
     def eta_hat(self) -> np.ndarray:
@@ -213,6 +219,7 @@ class L1Controller(JointController):
         # control [15]: u is C(s)'s output now (strictly proper: it does not see this sample's η̂)
         u = S[self._Z1].copy()
         self._u = u
+        self._u_rate = S[self._Z2].copy()
         if float(np.abs(S[self._TH:self._Z1]).max()) < self._inner:
             folded = predictor_u is None
             A, b, c = self._matrices(rho, folded)
@@ -369,6 +376,7 @@ class ReferenceSystemController(JointController):
         eta = np.asarray(f_true, dtype=float)
         self._eta = eta.copy()
         u = self._filter.output
+        self._u_rate = self._filter.state[1]
         self._filter.update(eta)
         self._u = u
         return u.copy()
