@@ -188,3 +188,36 @@ def test_status_says_so_when_real_time_cannot_be_kept(dash, monkeypatch):
     assert dash.loop.real_time_factor < 0.9
     assert "cannot keep real time" in dash.panel.status.content or wait_for(
         lambda: "cannot keep real time" in dash.panel.status.content, timeout=2)
+
+
+def test_busy_port_is_reported_not_hidden():
+    """viser moves to another port when the asked one is busy: the app reports the port it really serves."""
+    import socket
+
+    blocker = socket.socket()
+    blocker.bind(("127.0.0.1", 0))
+    blocker.listen(1)
+    busy = blocker.getsockname()[1]
+    app = DashboardApp(Settings(), host="127.0.0.1", port=busy, test_mode=True)
+    try:
+        assert app.port != busy
+        assert app.url == f"http://127.0.0.1:{app.port}"
+        c = ViserTestClient(app.port)
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        c.close()
+    finally:
+        app.stop()
+        blocker.close()
+
+
+def test_cli_rejects_bad_dashboard_arguments(capsys):
+    """`l1arm dashboard` with an unknown robot, task or port exits 2 with one line."""
+    from app.cli import main
+
+    for argv, msg in ((["dashboard", "--robot", "r2d2"], "unknown robot 'r2d2'"),
+                      (["dashboard", "--scenario", "dance"], "expected one of drag | step | sinusoid | switching"),
+                      (["dashboard", "--port", "70000"], "--port: expected 1..65535"),
+                      (["dashboard", "--port", "http"], "invalid int value")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert msg in err and err.count("\n") == 1
