@@ -212,7 +212,7 @@ class Simulation:
         self._after_reference(r)
         f_true = None
         if self.controller.kind == "reference-system":
-            f_true = self._f_true((v - qd_dot) + lam * (q - qd), qd_ddot, qd_dot, v)
+            f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v)
         total_through_delay = self._applies_to == "total" and self.delay_line.steps > 0
         predictor_u = None
         if sc.delay.in_predictor and not total_through_delay and self.delay_line.steps > 0:
@@ -230,7 +230,7 @@ class Simulation:
             # u and its rate travel the delay line together: the plant ramps u over the period
             # as C(s)'s continuous output does (a hold of u would lag it by half a period)
             n = self.robot.nv
-            delayed = self.delay_line.push(np.concatenate((u, self.controller._u_rate)))
+            delayed = self.delay_line.push(np.concatenate((u, self.controller.u_rate)))
             u_applied = delayed[:n]
             # u_T = u + a_m (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
             ff = u_applied + a_m * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
@@ -238,7 +238,7 @@ class Simulation:
             self.plant.step(self.dt, ff, ff_rate, substeps=sc.sim.substeps)
         self._u_prev = u
         ctrl = self.controller
-        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl._r_tilde, ctrl.eta_hat)
+        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl.r_tilde, ctrl.eta_hat)
         self.last = rec
         self.t = (self.k + 1) * self.dt
         self.k += 1
