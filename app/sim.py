@@ -218,7 +218,7 @@ class Simulation:
         if sc.delay.in_predictor and not total_through_delay and self.delay_line.steps > 0:
             predictor_u = self.delay_line.peek()[: self.robot.nv]  # the u the plant receives this period
         u = self.controller.step(r, f_true=f_true, predictor_u=predictor_u)
-        u_total = u + a_m * r
+        u_total = self.controller.total_torque(u, r)
         self._external_torque(q)
         if self._base_motion:
             self.plant.set_base_acceleration(base_acceleration(sc.base_motion, self.t + 0.5 * self.dt))

@@ -55,6 +55,17 @@ class SecondOrderLowPass:
     def state(self) -> np.ndarray:
         return self._x.copy()
 
+    @property
+    def transition(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Ad (2, 2), Bd (2,)) of x⁺ = Ad x + Bd u, the same for every channel."""
+        return self._Ad.copy(), self._Bd[:, 0].copy()
+
+    def retuned(self, omega_c: float, zeta: float) -> "SecondOrderLowPass":
+        """A filter with new ωc, ζ that continues from this one's state (u stays continuous)."""
+        new = SecondOrderLowPass(omega_c, zeta, self.dt, self.channels)
+        new._x = self._x.copy()
+        return new
+
     def update(self, u: np.ndarray) -> np.ndarray:
         """Advance one sample with input u held; return the new output y(t_k + dt)."""
         self._x = self._Ad @ self._x + self._Bd * np.asarray(u, dtype=float)

@@ -161,8 +161,7 @@ class L1Controller(JointController):
         inner = min(c.theta_bound, c.sigma_bound) / math.sqrt(1.0 + c.projection_epsilon)
         self._inner = inner
         self._running_max = c.regressor == "running-max"
-        self._Ad = self._filter._Ad
-        self._Bd = self._filter._Bd[:, 0]
+        self._Ad, self._Bd = self._filter.transition
         self._matrix_cache.clear()
         self._coef_cache.clear()
 
@@ -181,8 +180,8 @@ class L1Controller(JointController):
         old = self.config
         super().set_config(config)
         if (config.omega_c, config.zeta) != (old.omega_c, old.zeta):
-            # keep u continuous: the filter's states carry over, with the new dynamics
-            self._filter = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, self.n)
+            # the filter's states live in S and carry over: only the dynamics change
+            self._filter = self._filter.retuned(config.omega_c, config.zeta)
         self._derive_constants()
 
     @property
@@ -308,7 +307,7 @@ class L1Controller(JointController):
         new[self._TH] = np.clip(theta + (gp * rho) * pi_theta * integral, -c.theta_bound, c.theta_bound)
         new[self._SG] = np.clip(sigma + gp * pi_sigma * integral, -c.sigma_bound, c.sigma_bound)
         eta_new = new[self._TH] * rho + new[self._SG]
-        new[self._Z1:] = self._Ad @ S[self._Z1:] + self._filter._Bd * eta_new
+        new[self._Z1:] = self._Ad @ S[self._Z1:] + self._Bd[:, None] * eta_new
         self._S = new
 
     def _transition(self, alpha: float, kappa: float) -> tuple[float, float, float, float]:
@@ -365,10 +364,8 @@ class ReferenceSystemController(JointController):
         self._filter.reset()
 
     def set_config(self, config: L1Config) -> None:
-        state = self._filter.state
         super().set_config(config)
-        self._filter = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, self.n)
-        self._filter._x = state
+        self._filter = self._filter.retuned(config.omega_c, config.zeta)
 
     def step(self, r, *, f_true=None, predictor_u=None) -> np.ndarray:
         if f_true is None:

@@ -155,13 +155,10 @@ def _build(name: str, entry: dict) -> Robot:
 
     names = [model.names[i] for i in range(1, model.njoints)]
     order = entry.get("joint_order") or names
-    try:
-        pin_index = np.array([model.joints[model.getJointId(j)].idx_v for j in order], dtype=int)
-    except Exception as exc:  # pragma: no cover - catalog error
-        raise InvalidRobotEntry(name, "joint_order", f"unknown joint in {order!r}") from exc
     for j in order:
         if not model.existJointName(j):
             raise InvalidRobotEntry(name, "joint_order", f"no joint named {j!r}; joints are {names}")
+    pin_index = np.array([model.joints[model.getJointId(j)].idx_v for j in order], dtype=int)
     armature_public = _per_joint(name, "armature", entry.get("armature", 0.0), model.nv)
     friction = _per_joint(name, "friction", entry.get("friction", 0.0), model.nv)
     armature_pin = np.empty(model.nv)

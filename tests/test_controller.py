@@ -140,3 +140,17 @@ def test_paper_predictor_gain():
     assert cfg.predictor_gain == pytest.approx(6 * math.sqrt(1e5) - 5)
     assert cfg.a_m - cfg.predictor_gain == pytest.approx(-1897.37, abs=0.01)
     assert cfg.p == pytest.approx(0.1)
+
+
+def test_live_retuning_keeps_estimates_and_u_continuous():
+    """set_config with new Γ and ωc keeps θ̂, σ̂ and the filter state: u does not jump."""
+    ctrl = L1Controller(L1Config(), 3, 0.001)
+    r = np.array([0.2, -0.1, 0.05])
+    for _ in range(300):
+        u_before = ctrl.step(r)
+    theta = ctrl.theta_hat
+    ctrl.set_config(ctrl.config.replace(gamma=1e6, omega_c=8.0))
+    np.testing.assert_array_equal(ctrl.theta_hat, theta)
+    u_after = ctrl.step(r)
+    assert np.max(np.abs(u_after - u_before)) < 0.05 * max(1e-9, np.max(np.abs(u_before)))
+    assert ctrl.config.gamma == 1e6 and ctrl._filter.omega_c == 8.0
