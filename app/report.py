@@ -231,10 +231,13 @@ def _render(rows: list[Row], figures: list[str], started, ctx) -> str:
         f"  delay, {rip150:.4f} at 150 ms and {rip180:.4f} at 180 ms: the oscillation the paper shows in Fig. 5",
         "  appears. " + (f"Feeding the predictor the delayed u brings it to {rip180p:.4f}." if rip180p < rip180 else
                          f"Feeding the predictor the delayed u (our reading of the paper's remedy) does not help"
-                         f" here: the ripple becomes {rip180p:.4f} N m and the RMS error {ctx['rms180p']:.4f}. The"
-                         " paper gives no details of its ref. [45]; with u delayed in eq. 12 the estimate learns"
-                         " f alone and its compensation then reaches the arm a delay late. The option is kept for"
-                         " study, off by default."),
+                         f" here: the ripple becomes {rip180p:.4f} N m and the RMS error {ctx['rms180p']:.4f}."
+                         " A likely reason: with the undelayed u in eq. 12 the estimate learns"
+                         " η̂ ≈ f + u(t) − u(t − τ), so u = C(s) η̂ makes the delayed command that reaches the arm"
+                         " ≈ C(s) f at low frequency — the predictor acts like a Smith predictor, which is why"
+                         " 180 ms is tolerated at all; with the delayed u in eq. 12 η̂ learns f alone and its"
+                         " compensation arrives a delay late. The paper gives no details of its ref. [45]; the"
+                         " option is kept for study, off by default."),
         "  The RMS error changes little up to 180 ms, as in the paper. The critical delay is of the paper's order and rises",
         f"  with a lower ωc, as the paper reports ({ctx['crit12'].bounded_max * 1e3:.0f} → "
         f"{ctx['crit8'].bounded_max * 1e3:.0f} ms here against 233 → 275 ms).",
