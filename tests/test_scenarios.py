@@ -111,3 +111,36 @@ def test_unknown_scenario_lists_builtins():
     """An unknown name lists the built-in scenarios."""
     with pytest.raises(UnknownScenario, match="sinusoid"):
         load_scenario("nope")
+
+
+def test_velocity_noise_is_uniform_bounded_and_held():
+    """Measured q̇ noise stays within ±a, holds for noise.hold, and changes between holds."""
+    sim = make_simulation(load_scenario("velocity-noise", ["duration=1"]))
+    draws = []
+    for _ in range(100):
+        sim.step()
+        draws.append(sim._noise.copy())
+    draws = np.array(draws)
+    assert np.all(np.abs(draws) <= 0.1)
+    held = draws.reshape(10, 10, 3)  # 10 holds of 10 periods (0.01 s at 1 ms)
+    assert np.all(held == held[:, :1, :])
+    assert len({tuple(h[0]) for h in held}) == 10
+    assert draws.std() > 0.03  # uniform in ±0.1 has std 0.058
+
+
+def test_delay_on_total_torque_diverges_at_once():
+    """5 ms on the whole u_T (the A_m r part through the delay) diverges within a second; on u alone it does not."""
+    total = summarize(run("sinusoid", "duration=2", "delay.seconds=0.005", "delay.applies_to=total"))
+    adaptive = summarize(run("sinusoid", "duration=2", "delay.seconds=0.005"))
+    assert total["status"] == "diverged" and total["diverged_at"] < 1.0
+    assert adaptive["status"] == "ok"
+
+
+def test_critical_delay_rises_with_lower_filter_bandwidth():
+    """As the paper reports (233 → 275 ms), lowering ωc from 12 to 8 raises the critical delay."""
+    from app.experiments import find_critical_delay
+
+    fast = find_critical_delay(load_scenario("sinusoid"), horizon=12.0, resolution=0.01, high=0.4)
+    slow = find_critical_delay(load_scenario("sinusoid", ["controller.omega_c=8"]), horizon=12.0, resolution=0.01,
+                               high=0.4)
+    assert 0.15 < fast.bounded_max < slow.bounded_max < 0.4
