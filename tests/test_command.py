@@ -154,7 +154,7 @@ def test_qd_jumps_to_q_at_switch_to_static(paper_switching):
 def test_catalog_arm_follows_scripted_wrist(robot):
     """Through the live API a wrist moving 10 cm in 2 s is followed by the arm to within a few cm."""
     sim = make_simulation(load_scenario("drag", [f"robot={robot}", "duration=10"]))
-    for k in range(5000):  # 4 s holding home, then 1 s in static positioning with the wrist on
+    for _ in range(5000):  # 4 s holding home, then 1 s in static positioning with the wrist on
         sim.step()
     assert sim.mode == STATIC
     p0 = sim.wrist_position()

@@ -6,7 +6,6 @@ The client first sends a ViewerCameraMessage, or the server stores values but sk
 
 from __future__ import annotations
 
-import math
 import socket
 import time
 
@@ -92,4 +91,3 @@ def wait_for(predicate, timeout: float = 10.0, interval: float = 0.05) -> bool:
     return bool(predicate())
 
 
-NAN = math.nan
