@@ -126,7 +126,8 @@ class Robot:
         return self.to_public(self.model.lowerPositionLimit), self.to_public(self.model.upperPositionLimit)
 
 
-def _build(name: str, entry: dict) -> Robot:
+def robot_from_entry(name: str, entry: dict) -> Robot:
+    """A Robot from one catalog entry (a mapping as in catalog.yaml); ``load_robot`` uses this."""
     source = str(entry["source"])
     if source == "builtin:paper-arm":
         radius = float(entry.get("link_radius", PaperArmParameters.link_radius))
@@ -174,4 +175,4 @@ def load_robot(name: str) -> Robot:
     catalog = load_catalog()
     if name not in catalog:
         raise UnknownRobot(name, list(catalog))
-    return _build(name, catalog[name])
+    return robot_from_entry(name, catalog[name])

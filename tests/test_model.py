@@ -119,3 +119,51 @@ def test_vector_length_is_checked(paper_arm):
     """A joint vector of the wrong length is a DimensionError naming both lengths."""
     with pytest.raises(DimensionError, match="expected 3 values, got 2"):
         Plant(paper_arm, [0.0, 0.0])
+
+
+def _paper_entry(**changes):
+    from robots.model import load_catalog
+
+    entry = dict(load_catalog()["paper-arm"])
+    entry.update(changes)
+    return entry
+
+
+def test_link_radius_sets_the_upright_yaw_inertia():
+    """A catalog variant with radius 0.03 m has yaw inertia 0.03² (m1 + m2 + m3) / 2 at the upright pose."""
+    from robots.model import robot_from_entry
+
+    robot = robot_from_entry("thick", _paper_entry(link_radius=0.03))
+    M = pin.crba(robot.model, robot.model.createData(), robot.to_pin(np.zeros(3)))
+    assert M[0, 0] == pytest.approx(0.5 * 0.03**2 * 2.5)
+
+
+def test_armature_enters_the_mass_matrix_and_aba():
+    """Rotor inertia adds to M's diagonal, and ABA solves (M + diag(armature)) q̈ = τ − b."""
+    from robots.model import robot_from_entry
+
+    robot = robot_from_entry("geared", _paper_entry(armature=[0.01, 0.02, 0.03]))
+    m, d = robot.model, robot.model.createData()
+    q = robot.to_pin(np.array([0.3, 0.6, 0.1]))
+    M = pin.crba(m, d, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    base = robot_from_entry("plain", _paper_entry())
+    M0 = pin.crba(base.model, base.model.createData(), q)
+    M0 = np.triu(M0) + np.triu(M0, 1).T
+    np.testing.assert_allclose(np.diag(M - M0), robot.to_pin(np.array([0.01, 0.02, 0.03])), atol=1e-12)
+    tau = np.array([0.1, 0.2, -0.1])
+    z = np.zeros(3)
+    a = pin.aba(m, d, q, z, tau)
+    np.testing.assert_allclose(M @ a, tau - pin.rnea(m, d, q, z, z), atol=1e-10)
+
+
+def test_viscous_friction_damps_the_plant_exactly_as_the_implicit_step_says():
+    """Spinning the upright arm about the yaw axis with friction b: v⁺ = v I / (I + h b) each step."""
+    from robots.model import robot_from_entry
+
+    robot = robot_from_entry("sticky", _paper_entry(friction=0.01))
+    plant = Plant(robot, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    inertia = 0.5 * 0.02**2 * 2.5
+    for _ in range(10):
+        plant.step(0.001, np.zeros(3))
+    assert plant.v[2] == pytest.approx((inertia / (inertia + 0.001 * 0.01)) ** 10, rel=1e-9)
