@@ -144,8 +144,8 @@ class CommandSimulation(Simulation):
     # -- hooks of Simulation.step ------------------------------------------------------------
     def _reference_now(self, q_meas, v_meas):
         t = self.t
-        q_true = self.plant.q
-        p_ee, J = self.kinematics.ee_position_and_jacobian(q_true)
+        # joint angles are measured without noise here, so q_meas is the plant's q
+        p_ee, J = self.kinematics.ee_position_and_jacobian(q_meas)
         self._p_ee = p_ee
         attached = self.attached
         if attached and self._capture_wrist:
@@ -155,9 +155,8 @@ class CommandSimulation(Simulation):
         self._force = self.stiffness * (p_wrist - p_ee) if attached else np.zeros(3)
         self._tau_ext = J.T @ self._force
         p_hat, p_hat_dot = self.estimator.update(q_meas, self._force)
-        # the joint angles are measured without noise: J(q_meas) is J(q) unless that changes
-        J_meas = J if np.array_equal(q_meas, q_true) else self.kinematics.ee_position_and_jacobian(q_meas)[1]
-        self._ee_speed = float(np.linalg.norm(J_meas @ v_meas))
+        v_ee = J @ v_meas
+        self._ee_speed = math.sqrt(float(v_ee @ v_ee))
         sc = self.scenario
         if t < sc.switching.start - 1e-12:
             ref = self._init_reference(t)
@@ -165,7 +164,8 @@ class CommandSimulation(Simulation):
             if not self._supervising:  # the supervisor takes over in static positioning
                 self._supervising = True
                 self._enter_static(q_meas)
-            force_meas = float(np.linalg.norm(self.estimator.filtered_force))
+            F_f = self.estimator.filtered_force
+            force_meas = math.sqrt(float(F_f @ F_f))
             if self.supervisor.update(t, force_meas, self._ee_speed):
                 if self.supervisor.mode == STATIC:
                     self._enter_static(q_meas)

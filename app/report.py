@@ -170,6 +170,7 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
         "sin": s_sin, "ref": ref, "g7": g7, "gap_sin": gap_sin, "crit12": crit12, "crit8": crit8,
         "rip": (rip0, rip150, rip180, rip180p), "extra_notes": extra_notes,
         "worst_settle": worst, "over_text": ", ".join(overshooting),
+        "dt": {n: load_scenario(n).sim.dt for n in ("sinusoid", "step", "switching")},
         "rms180p": summarize(d180p)["max_rms_error"],
     })
     path = out_dir / "report.md"
@@ -193,10 +194,13 @@ def _render(rows: list[Row], figures: list[str], started, ctx) -> str:
         "  0.02 m; no armature, no friction. Built in Pinocchio; dynamics by `pin.aba`.",
         "- **Controller**: Γ = 1e5, A_m = −5 I, Λ = I, K_sp = 6√Γ I + A_m, P = 0.1 I, C(s) with ωc = 12,",
         "  ζ = 0.7, running-max regressor ρ = ‖r_t‖_L∞, projection bounds 1000 (never binding here).",
-        "- **Time**: controller sampled at dt = 1 ms; predictor and adaptation advanced in closed form",
-        "  over each sample, C(s) exactly; the A_m r part is closed continuously inside the plant",
-        "  integration (2 linearly implicit sub-steps per period). `l1arm bench` checks these settings",
-        "  against a run at a quarter of the step.",
+        f"- **Time**: the controller is sampled at dt = {ctx['dt']['sinusoid'] * 1e3:g} ms for the sinusoid experiments,",
+        f"  {ctx['dt']['step'] * 1e3:g} ms for the steps and {ctx['dt']['switching'] * 1e3:g} ms for the switching run"
+        " (the periods at which every",
+        "  reported metric is within 0.5 % of a run at a quarter of the step: `l1arm bench` shows it);",
+        "  predictor and adaptation advance in closed form over each sample, C(s) exactly; the A_m r",
+        "  part is closed continuously inside the plant integration (2 linearly implicit sub-steps per",
+        "  period).",
         "- **Delay**: on the adaptive part u (A_m r applied at once) unless a row says otherwise;",
         "  delays are whole control periods.",
         "",

@@ -22,6 +22,7 @@ from .filters import FilteredDerivative, FirstOrderLowPass
 
 
 class ArmKinematics(Protocol):
+    def ee_position(self, q: np.ndarray) -> np.ndarray: ...
     def ee_position_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
 
@@ -46,8 +47,7 @@ class WristEstimator:
         self._p_dot = np.zeros(3)
 
     def _estimate(self, q_f, F_f) -> np.ndarray:
-        p_ee, _ = self.kinematics.ee_position_and_jacobian(q_f)
-        return p_ee + F_f / self.stiffness
+        return self.kinematics.ee_position(q_f) + F_f / self.stiffness
 
     def update(self, q_meas: np.ndarray, F_meas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One sample of measurements -> (p̂_wrist [m], dp̂_wrist/dt [m/s])."""

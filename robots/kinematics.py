@@ -23,8 +23,8 @@ class Kinematics:
 
     def ee_position(self, q: np.ndarray) -> np.ndarray:
         """p_world_ee [m] at the public joint vector q."""
-        pin.framesForwardKinematics(self._model, self._data, self.robot.to_pin(q))
-        return self._data.oMf[self._frame].translation.copy()
+        pin.forwardKinematics(self._model, self._data, self.robot.to_pin(q))
+        return pin.updateFramePlacement(self._model, self._data, self._frame).translation.copy()
 
     def ee_jacobian(self, q: np.ndarray) -> np.ndarray:
         """d p_world_ee / d q, shape (3, nv), columns in public order."""

@@ -52,7 +52,9 @@ def build_simulation(settings: Settings, robot=None):
     """The Simulation for a panel mode, with the settings' parameters applied (``robot``: a loaded one to reuse)."""
     s = settings
     paper = s.robot == "paper-arm"
-    ov = [f"robot={s.robot}", "duration=1e9", f"controller.type={s.controller_type}",
+    # every mode runs the 1 kHz controller here: interactive real time comes first (the CLI's
+    # step and switching scenarios use finer periods for their reported numbers)
+    ov = [f"robot={s.robot}", "duration=1e9", "sim.dt=0.001", f"controller.type={s.controller_type}",
           f"controller.gamma={s.gamma}", f"controller.omega_c={s.omega_c}", f"controller.regressor={s.regressor}",
           f"delay.seconds={s.delay_ms / 1000.0}", f"delay.applies_to={s.applies_to}", f"noise.velocity={s.noise}",
           f"base_motion.enabled={'true' if s.base_motion else 'false'}"]
