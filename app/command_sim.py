@@ -34,10 +34,6 @@ def eq37(t: float) -> np.ndarray:
     return np.array([0.0625 + 0.05 * math.cos(t), 0.125 + 0.0625 * math.sin(t), 0.0125 * t])
 
 
-def eq37_velocity(t: float) -> np.ndarray:
-    return np.array([-0.05 * math.sin(t), 0.0625 * math.cos(t), 0.0125])
-
-
 def solve_ik(kinematics, p_target: np.ndarray, q0: np.ndarray, iterations: int = 200, damping: float = 1e-3) -> np.ndarray:
     """Damped-least-squares IK for the end-effector position, from q0 (Pinocchio FK and Jacobian)."""
     q = np.array(q0, dtype=float)

@@ -69,10 +69,6 @@ class WristEstimator:
     def filtered_force(self) -> np.ndarray:
         return self._F_filter.output
 
-    @property
-    def filtered_q(self) -> np.ndarray:
-        return self._q_filter.output
-
 
 class ReferenceGenerator:
     """qd driven by eq. 35, integrated at the sample time dt."""
@@ -100,11 +96,6 @@ class ReferenceGenerator:
     @property
     def qd(self) -> np.ndarray:
         return self._qd.copy()
-
-    @property
-    def task_error(self) -> np.ndarray:
-        """h = FK(qd) − p̂_wrist [m] at the last update."""
-        return self._h.copy()
 
     def velocity(self, qd: np.ndarray, p_target: np.ndarray, p_target_dot: np.ndarray) -> np.ndarray:
         """q̇d solving J(qd) q̇d = ṗ − Ψ h by damped least squares (+ null-space pull for n > 3)."""

@@ -201,10 +201,6 @@ class L1Controller(JointController):
         return self._rho * self._S[self._TH] + self._S[self._SG]
 
     @property
-    def filter_state(self) -> np.ndarray:
-        return self._S[self._Z1:].copy()
-
-    @property
     def rho(self) -> float:
         return self._rho
 

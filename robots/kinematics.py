@@ -40,10 +40,6 @@ class Kinematics:
         pin.updateFramePlacement(self._model, self._data, self._frame)
         return self._data.oMf[self._frame].translation.copy(), self.robot.matrix_to_public(J[:3, :])
 
-    def ee_velocity(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """v_world_ee [m/s] = J(q) q̇."""
-        return self.ee_jacobian(q) @ np.asarray(v, dtype=float)
-
     def joint_torque_from_force(self, q: np.ndarray, F_world: np.ndarray) -> np.ndarray:
         """τ = J(q)ᵀ F [N m] for a force F_world [N] applied at the end-effector frame origin."""
         return self.ee_jacobian(q).T @ np.asarray(F_world, dtype=float)
