@@ -91,7 +91,6 @@ class ReferenceGenerator:
         self._qd = np.array(qd0, dtype=float).reshape(self.n)
         self._qd_dot = np.zeros(self.n)
         self._qd_ddot = np.zeros(self.n)
-        self._h = np.zeros(3)
 
     @property
     def qd(self) -> np.ndarray:
@@ -101,7 +100,6 @@ class ReferenceGenerator:
         """q̇d solving J(qd) q̇d = ṗ − Ψ h by damped least squares (+ null-space pull for n > 3)."""
         p, J = self.kinematics.ee_position_and_jacobian(qd)
         h = p - p_target
-        self._h = h
         rhs = p_target_dot - self.psi * h
         JJt = J @ J.T + (self.damping**2) * np.eye(3)
         qd_dot = J.T @ np.linalg.solve(JJt, rhs)
