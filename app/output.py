@@ -26,6 +26,16 @@ def write_trajectory_csv(result: RunResult, path: Path) -> Path:
     return path
 
 
+def write_trajectory_npz(result: RunResult, path: Path) -> Path:
+    """The same arrays as the CSV, by name (np.load(path)["q"] is (steps, n))."""
+    arrays = {name: getattr(result, name) for name in ("t", "q", "qd", "v", "qd_dot", "u", "u_applied", "u_total",
+                                                         "r", "r_tilde", "eta_hat")}
+    for name, arr in result.extra.get("arrays", {}).items():
+        arrays[f"extra_{name}"] = np.asarray(arr)
+    np.savez_compressed(path, **arrays)
+    return path
+
+
 def _pyplot():
     import matplotlib
 
@@ -78,7 +88,8 @@ def plot_tracking(result: RunResult, path: Path, title: str | None = None) -> Pa
 def write_outputs(result: RunResult, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = result.scenario.name
-    paths = [write_trajectory_csv(result, out_dir / f"{stem}.csv"), plot_tracking(result, out_dir / f"{stem}.png")]
+    paths = [write_trajectory_csv(result, out_dir / f"{stem}.csv"), write_trajectory_npz(result, out_dir / f"{stem}.npz"),
+             plot_tracking(result, out_dir / f"{stem}.png")]
     extra_plots = result.extra.get("plots")
     if extra_plots:
         paths += extra_plots(result, out_dir)

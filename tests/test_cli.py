@@ -25,6 +25,10 @@ def test_run_out_writes_trajectory_and_figure(tmp_path, capsys):
     csv = (tmp_path / "sinusoid.csv").read_text().splitlines()
     assert csv[0].startswith("t,q1,q2,q3,qd1") and len(csv) == 1001
     assert (tmp_path / "sinusoid.png").stat().st_size > 10_000
+    import numpy as np
+
+    data = np.load(tmp_path / "sinusoid.npz")
+    assert data["q"].shape == (1000, 3) and np.allclose(data["t"][:2], [0.0, 0.001])
 
 
 def test_critical_delay_json(capsys):
