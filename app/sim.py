@@ -10,7 +10,6 @@ the total torque, in which case the sampled u_T goes through the delay line (see
 
 from __future__ import annotations
 
-import gc
 import math
 import time
 from dataclasses import dataclass
@@ -278,21 +277,12 @@ class Simulation:
         n = self.robot.nv
         names = ("q", "v", "qd", "qd_dot", "u", "u_applied", "u_total", "r", "r_tilde", "eta_hat")
         records = []
-        append = records.append
         wall0 = time.perf_counter()
-        # The run allocates only acyclic objects: the cyclic collector would rescan the growing
-        # record list again and again (about a quarter of the run's time), so it pauses meanwhile.
-        gc_was_enabled = gc.isenabled()
-        gc.disable()
-        try:
-            for _ in range(steps):
-                rec = self.step()
-                if rec is None:
-                    break
-                append(rec)
-        finally:
-            if gc_was_enabled:
-                gc.enable()
+        for _ in range(steps):
+            rec = self.step()
+            if rec is None:
+                break
+            records.append(rec)
         done = len(records)
         arrays = {k: np.array([getattr(rec, k) for rec in records]).reshape(done, n) for k in names}
         t = np.array([rec.t for rec in records])
