@@ -122,7 +122,8 @@ class Simulation:
         self.diverged_at = None
         self.reason = ""
         self._u_prev = np.zeros(n)
-        self._servo_key = None
+        self._zeros = np.zeros(n)
+        self._sync_servo()
         qd, qd_dot, _ = self.reference(0.0)
         r0 = (v0 - qd_dot) + self.config.lam * (q0 - qd)
         self.controller.reset(r0)
@@ -139,6 +140,7 @@ class Simulation:
     def set_controller_config(self, config) -> None:
         self.config = config
         self.controller.set_config(config)
+        self._sync_servo()
 
     def set_controller_type(self, kind: str) -> None:
         """Swap the controller (l1 | pd | reference-system) live; the new one starts from r̂ = r."""
@@ -161,6 +163,7 @@ class Simulation:
             self._applies_to = applies_to
         if self.delay_line.steps != self.delay_steps:
             self.delay_line = self.delay_line.resized(self.delay_steps)
+        self._sync_servo()
 
     def set_noise(self, amplitude: float) -> None:
         self._noise_amplitude = max(0.0, float(amplitude))
@@ -212,28 +215,32 @@ class Simulation:
         f_true = None
         if self.controller.kind == "reference-system":
             f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v)
-        total_through_delay = self._applies_to == "total" and self.delay_line.steps > 0
+        total_through_delay = self._total_through_delay
+        delayed = self.delay_line.steps > 0
         predictor_u = None
-        if sc.delay.in_predictor and not total_through_delay and self.delay_line.steps > 0:
+        if sc.delay.in_predictor and delayed and not total_through_delay:
             predictor_u = self.delay_line.peek()[: self.robot.nv]  # the u the plant receives this period
         u = self.controller.step(r, f_true=f_true, predictor_u=predictor_u)
         u_total = self.controller.total_torque(u, r)
         self._external_torque(q)
         if self._base_motion:
             self.plant.set_base_acceleration(base_acceleration(sc.base_motion, self.t + 0.5 * self.dt))
-        self._configure_servo(total_through_delay)
+        n = self.robot.nv
         if total_through_delay:  # the sampled u_T, held over each period
-            u_applied = self.delay_line.push(np.concatenate((u_total, np.zeros(self.robot.nv))))[: self.robot.nv]
+            u_applied = self.delay_line.push(np.concatenate((u_total, self._zeros)))[:n]
             self.plant.step(self.dt, u_applied, substeps=sc.sim.substeps)
         else:
             # u and its rate travel the delay line together: the plant ramps u over the period
             # as C(s)'s continuous output does (a hold of u would lag it by half a period)
-            n = self.robot.nv
-            delayed = self.delay_line.push(np.concatenate((u, self.controller.u_rate)))
-            u_applied = delayed[:n]
+            u_rate = self.controller.u_rate
+            if delayed:
+                out = self.delay_line.push(np.concatenate((u, u_rate)))
+                u_applied, u_rate = out[:n], out[n:]
+            else:
+                u_applied = u
             # u_T = u + a_m (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
             ff = u_applied + a_m * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
-            ff_rate = delayed[n:] + a_m * (-qd_ddot - lam * qd_dot)
+            ff_rate = u_rate + a_m * (-qd_ddot - lam * qd_dot)
             self.plant.step(self.dt, ff, ff_rate, substeps=sc.sim.substeps)
         self._u_prev = u
         ctrl = self.controller
@@ -243,15 +250,14 @@ class Simulation:
         self.k += 1
         return rec
 
-    def _configure_servo(self, sampled: bool) -> None:
-        """The plant closes A_m r continuously (stiffness −a_m Λ, damping −a_m) unless u_T is sampled."""
-        key = (sampled, self.config.a_m, self.config.lam)
-        if key != self._servo_key:
-            if sampled:
-                self.plant.set_servo(0.0, 0.0)
-            else:
-                self.plant.set_servo(-self.config.a_m * self.config.lam, -self.config.a_m)
-            self._servo_key = key
+    def _sync_servo(self) -> None:
+        """Called where A_m, Λ or the delay change: the plant closes A_m r continuously (stiffness
+        −a_m Λ, damping −a_m) unless the delay applies to u_T, which is then sampled and held."""
+        self._total_through_delay = self._applies_to == "total" and self.delay_line.steps > 0
+        if self._total_through_delay:
+            self.plant.set_servo(0.0, 0.0)
+        else:
+            self.plant.set_servo(-self.config.a_m * self.config.lam, -self.config.a_m)
 
     def _diverged(self, e: np.ndarray, v: np.ndarray) -> bool:
         """Divergence at the start of a period: a non-finite state or |q − qd|∞ past the bound."""
