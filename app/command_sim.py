@@ -19,9 +19,8 @@ import math
 
 import numpy as np
 
-from controllers import ConstantReference, ReferenceGenerator, Supervisor, WristEstimator
+from controllers import ConstantReference, ReferenceGenerator, Supervisor, WristEstimator, damped_pseudoinverse
 from controllers.switching import FOLLOW, STATIC
-from robots import damped_least_squares
 
 from .metrics import rms
 from .sim import Simulation
@@ -42,7 +41,7 @@ def solve_ik(kinematics, p_target: np.ndarray, q0: np.ndarray, iterations: int =
         err = p_target - p
         if float(np.linalg.norm(err)) < 1e-10:
             break
-        q = q + damped_least_squares(J, err, damping)
+        q = q + damped_pseudoinverse(J, damping) @ err
     return q
 
 

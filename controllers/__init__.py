@@ -6,11 +6,11 @@ from .l1 import (CONTROLLER_TYPES, REGRESSORS, JointController, L1Config, L1Cont
                  ReferenceSystemController, make_controller)
 from .projection import projection
 from .references import ConstantReference, SinusoidReference
-from .command import ReferenceGenerator, WristEstimator
+from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
 from .switching import FOLLOW, STATIC, Supervisor, Switch
 
 __all__ = [
-    "FOLLOW", "STATIC", "ReferenceGenerator", "Supervisor", "Switch", "WristEstimator",
+    "FOLLOW", "STATIC", "ReferenceGenerator", "damped_pseudoinverse", "Supervisor", "Switch", "WristEstimator",
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControllerError", "FilteredDerivative",
     "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "SinusoidReference", "make_controller", "projection",

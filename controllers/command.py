@@ -26,6 +26,13 @@ class ArmKinematics(Protocol):
     def ee_position_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
 
+def damped_pseudoinverse(J: np.ndarray, damping: float) -> np.ndarray:
+    """J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹: J⁺ b minimises |J x − b|² + λ² |x|², finite at singular J and for
+    any b (an unreachable target only stretches the arm)."""
+    m = J.shape[0]
+    return J.T @ np.linalg.solve(J @ J.T + (damping**2) * np.eye(m), np.eye(m))
+
+
 class WristEstimator:
     """p̂_wrist and its velocity from measured q and F (world frame, SI)."""
 
@@ -100,11 +107,9 @@ class ReferenceGenerator:
         """q̇d solving J(qd) q̇d = ṗ − Ψ h by damped least squares (+ null-space pull for n > 3)."""
         p, J = self.kinematics.ee_position_and_jacobian(qd)
         h = p - p_target
-        rhs = p_target_dot - self.psi * h
-        JJt = J @ J.T + (self.damping**2) * np.eye(3)
-        qd_dot = J.T @ np.linalg.solve(JJt, rhs)
+        J_pinv = damped_pseudoinverse(J, self.damping)
+        qd_dot = J_pinv @ (p_target_dot - self.psi * h)
         if self.n > 3 and self.nullspace_gain > 0.0:
-            J_pinv = J.T @ np.linalg.solve(JJt, np.eye(3))
             null = np.eye(self.n) - J_pinv @ J
             qd_dot = qd_dot + null @ (self.nullspace_gain * (self.q_home - qd))
         peak = float(np.max(np.abs(qd_dot)))

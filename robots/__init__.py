@@ -1,13 +1,13 @@
 """What is controlled: robot models and their physics (Pinocchio)."""
 
 from .errors import DimensionError, InvalidRobotEntry, RobotError, UnknownRobot
-from .kinematics import Kinematics, damped_least_squares
+from .kinematics import Kinematics
 from .model import Robot, load_catalog, load_robot, robot_names
 from .paper_arm import PaperArmParameters, build_paper_arm, paper_arm_fk
 from .plant import Plant
 
 __all__ = [
     "DimensionError", "InvalidRobotEntry", "Kinematics", "PaperArmParameters", "Plant", "Robot", "RobotError",
-    "UnknownRobot", "build_paper_arm", "damped_least_squares", "load_catalog", "load_robot", "paper_arm_fk",
+    "UnknownRobot", "build_paper_arm", "load_catalog", "load_robot", "paper_arm_fk",
     "robot_names",
 ]

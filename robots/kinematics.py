@@ -44,11 +44,3 @@ class Kinematics:
         """τ = J(q)ᵀ F [N m] for a force F_world [N] applied at the end-effector frame origin."""
         return self.ee_jacobian(q).T @ np.asarray(F_world, dtype=float)
 
-
-def damped_least_squares(J: np.ndarray, rhs: np.ndarray, damping: float) -> np.ndarray:
-    """x minimising |J x − rhs|² + damping² |x|²: Jᵀ (J Jᵀ + damping² I)⁻¹ rhs.
-
-    Finite at singular J and for any rhs (an unreachable target only stretches the arm).
-    """
-    m = J.shape[0]
-    return J.T @ np.linalg.solve(J @ J.T + (damping**2) * np.eye(m), rhs)

@@ -182,3 +182,14 @@ def test_detached_wrist_exerts_no_force():
     for _ in range(4500):
         sim.step()
     assert np.all(sim.force == 0.0) and sim.mode == STATIC
+
+
+def test_damped_pseudoinverse_minimises_the_damped_residual():
+    """x = J⁺ b satisfies the normal equations Jᵀ (J x − b) + λ² x = 0, also for a rank-deficient J."""
+    from controllers import damped_pseudoinverse
+
+    rng = np.random.default_rng(6)
+    for J in (rng.normal(size=(3, 7)), np.outer([1.0, 2.0, 0.5], rng.normal(size=3))):
+        b = rng.normal(size=3)
+        x = damped_pseudoinverse(J, 0.05) @ b
+        np.testing.assert_allclose(J.T @ (J @ x - b) + 0.05**2 * x, 0.0, atol=1e-10)
