@@ -136,6 +136,30 @@ class Simulation:
     def delay_steps(self) -> int:
         return int(round(self._delay_seconds / self.dt))
 
+    # -- what a viewer reads (trajectory tracking has no wrist; CommandSimulation overrides) ----
+    supervisor = None
+    mode = "tracking"
+    attached = False
+
+    @property
+    def force(self) -> np.ndarray:
+        """The interaction force F_world [N] (none in trajectory tracking)."""
+        return np.zeros(3)
+
+    @property
+    def ee_position(self) -> np.ndarray:
+        """p_world_ee [m] of the current state."""
+        return self.kinematics.ee_position(self.plant.q)
+
+    @property
+    def ee_speed(self) -> float:
+        """|v_world_ee| [m/s] of the current state."""
+        v_ee = self.kinematics.ee_jacobian(self.plant.q) @ self.plant.v
+        return math.sqrt(float(v_ee @ v_ee))
+
+    def wrist_position(self, t: float | None = None) -> np.ndarray | None:
+        return None
+
     # -- live parameters (the dashboard's simulation thread calls these between steps) ------------
     def set_controller_config(self, config) -> None:
         self.config = config

@@ -19,8 +19,7 @@ class _View:
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
-        p_ee = sim.ee_position if hasattr(sim, "ee_position") else sim.kinematics.ee_position(sim.plant.q)
-        app.scene.set_robot(sim.robot, settings.mode, p_ee)
+        app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
         app.panel.build_plots(sim.robot.nv)
         app.panel.attached.value = True
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.scenario import load_scenario
+from app.command_sim import CommandSimulation
 from app.sim import make_simulation
 from robots import load_robot
 
@@ -94,8 +95,8 @@ class PlotBuffer:
         self.qd.append(rec.qd)
         self.u.append(rec.u)
         self.r_tilde.append(rec.r_tilde)
-        self.force.append(float(np.linalg.norm(getattr(sim, "_force", np.zeros(3)))))
-        self.speed.append(float(getattr(sim, "_ee_speed", 0.0)))
+        self.force.append(float(np.linalg.norm(sim.force)))
+        self.speed.append(sim.ee_speed)
 
     def arrays(self) -> dict[str, np.ndarray]:
         k = len(self.t)
@@ -178,9 +179,10 @@ class SimulationLoop:
             else:
                 self._apply_live(changed)
             self.view.settings_applied(self.settings)
-        if wrist is not None and hasattr(self.sim, "set_wrist") and self.settings.mode == "drag":
+        commanded = isinstance(self.sim, CommandSimulation)
+        if wrist is not None and commanded and self.settings.mode == "drag":
             self.sim.set_wrist(np.asarray(wrist, dtype=float))
-        if attached is not None and hasattr(self.sim, "set_attached"):
+        if attached is not None and commanded:
             self.sim.set_attached(bool(attached))
         for cmd in commands:
             if cmd == "reset":
@@ -211,7 +213,7 @@ class SimulationLoop:
             sim.set_noise(s.noise)
         if "base_motion" in changed:
             sim.set_base_motion(s.base_motion)
-        if changed & {"f_cr", "v_cr"} and hasattr(sim, "set_thresholds"):
+        if changed & {"f_cr", "v_cr"} and isinstance(sim, CommandSimulation):
             sim.set_thresholds(s.f_cr, s.v_cr)
         if "alpha" in changed and s.mode == "step":
             sim.set_step_alpha(s.alpha)
@@ -243,11 +245,8 @@ class SimulationLoop:
 
     def _snapshot(self) -> Snapshot:
         sim = self.sim
-        p_wrist = sim.wrist_position() if hasattr(sim, "wrist_position") else None
-        force = sim.force if hasattr(sim, "force") else np.zeros(3)
-        p_ee = sim.ee_position if hasattr(sim, "ee_position") else sim.kinematics.ee_position(sim.plant.q)
-        return Snapshot(sim.t, sim.plant.q_pin, p_ee, p_wrist, force,
-                        bool(getattr(sim, "attached", False)), getattr(sim, "mode", "tracking"))
+        return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
+                        bool(sim.attached), sim.mode)
 
     def tick(self) -> None:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""
@@ -296,12 +295,12 @@ class SimulationLoop:
 
     def status_text(self) -> str:
         sim = self.sim
-        mode = getattr(sim, "mode", None)
+        mode = sim.mode
         mode_text = {"static": "static positioning", "follow": "command following",
                      "init": "initialising (holding the start pose)"}.get(mode, "trajectory tracking")
         parts = [f"**t = {sim.t:7.2f} s** · real-time factor {self.real_time_factor:4.2f}"
                  f" at ×{self.settings.speed:g} · {mode_text}"]
-        sup = getattr(sim, "supervisor", None)
+        sup = sim.supervisor
         if sup is not None and sup.last_switch is not None:
             w = sup.last_switch
             parts.append(f"last switch {w.from_mode} → {w.to_mode} at {w.t:.2f} s ({w.reason})")

@@ -89,7 +89,7 @@ class Panel:
                 return
             label = event.target.value
             mode = next((m for m in MODES if MODE_LABELS[m] == label), None)
-            self._hand_over("mode", mode)
+            self._hand_over("mode", mode, event)
 
         for key, handle in (("controller_type", self.controller_type), ("regressor", self.regressor),
                             ("applies_to", self.applies_to), ("robot", self.robot)):
@@ -118,11 +118,8 @@ class Panel:
             if _from_server(event):
                 return
             raw = event.target.value
-            try:
-                value = clamp(key, raw)
-            except RefusedValue as exc:
-                self.refused += 1
-                self._notify_refused(event, str(exc))
+            value = self._accept(key, raw, clamp, event)
+            if value is None:
                 return
             if value != raw:
                 handle.value = value  # viser does not clamp: correct every client's widget
@@ -135,16 +132,21 @@ class Panel:
         def _(event):
             if _from_server(event):
                 return
-            self._hand_over(key, event.target.value)
+            self._hand_over(key, event.target.value, event)
 
-    def _hand_over(self, key, value) -> None:
+    def _hand_over(self, key, value, event=None) -> None:
+        value = self._accept(key, value, choose, event)
+        if value is not None:
+            self.inbox.put(key, value)
+
+    def _accept(self, key, value, validate, event):
+        """``validate(key, value)``, or None after telling the browser why the value was refused."""
         try:
-            value = choose(key, value)
+            return validate(key, value)
         except RefusedValue as exc:
             self.refused += 1
-            self._notify_refused(None, str(exc))
-            return
-        self.inbox.put(key, value)
+            self._notify_refused(event, str(exc))
+            return None
 
     def _notify_refused(self, event, message: str) -> None:
         clients = [event.client] if event is not None and getattr(event, "client", None) is not None else \
