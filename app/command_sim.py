@@ -210,6 +210,4 @@ class CommandSimulation(Simulation):
             "max_force": float(force_norm.max()) if n else 0.0,
             "final_mode": self.mode,
         }
-        from .output_switching import plot_switching
-
-        return {"arrays": arrays, "summary": summary, "plots": plot_switching}
+        return {"arrays": arrays, "summary": summary}

@@ -90,7 +90,8 @@ def write_outputs(result: RunResult, out_dir: Path) -> list[Path]:
     stem = result.scenario.name
     paths = [write_trajectory_csv(result, out_dir / f"{stem}.csv"), write_trajectory_npz(result, out_dir / f"{stem}.npz"),
              plot_tracking(result, out_dir / f"{stem}.png")]
-    extra_plots = result.extra.get("plots")
-    if extra_plots:
-        paths += extra_plots(result, out_dir)
+    if result.scenario.reference.type == "switching-task":  # Section 5: Fig. 8 panels and the 3D path
+        from .output_switching import plot_switching
+
+        paths += plot_switching(result, out_dir)
     return paths

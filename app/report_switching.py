@@ -5,8 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from .output_switching import plot_switching
-from .scenario import load_scenario
-from .sim import make_simulation
 from .summary import summarize
 
 
@@ -15,12 +13,12 @@ def _switch_text(switches) -> str:
 
 
 def switching_rows(out_dir: Path):
-    from .report import Row
+    from .report import Row, _run
 
-    res = make_simulation(load_scenario("switching")).run()
+    res = _run("switching")
     s = summarize(res)
-    hyst = summarize(make_simulation(load_scenario("switching", ["switching.hysteresis=0.2"])).run())
-    dwell = summarize(make_simulation(load_scenario("switching", ["switching.min_dwell=0.5"])).run())
+    hyst = summarize(_run("switching", ["switching.hysteresis=0.2"]))
+    dwell = summarize(_run("switching", ["switching.min_dwell=0.5"]))
     sw = s["switches"]
     first_follow = next((x["t"] for x in sw if x["to"] == "follow" and x["t"] >= 6.5), None)
     back_static = next((x["t"] for x in sw if x["to"] == "static" and x["t"] >= 22.0), None)

@@ -64,3 +64,13 @@ def test_console_script_exit_status():
     """The installed entry point returns 2 on bad input, as a process."""
     proc = subprocess.run([sys.executable, "-m", "app.cli", "run", "nope"], capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.startswith("l1arm: error: unknown scenario")
+
+
+def test_switching_out_writes_fig8_and_fig9(tmp_path, capsys):
+    """`run switching --out` writes the Fig. 8 panels and the Fig. 9 3D path beside the trajectory."""
+    assert main(["run", "switching", "--set", "duration=8", "--set", "sim.dt=0.001", "--out", str(tmp_path),
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"switches", "ee_error_rms", "ee_error_max", "max_force"} <= set(out)
+    for name in ("switching_fig8.png", "switching_fig9.png", "switching.csv"):
+        assert (tmp_path / name).stat().st_size > 5_000
