@@ -230,8 +230,6 @@ class SimulationLoop:
                 if self.sim.status == "diverged":
                     self._halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
                     break
-            else:
-                self.good = self._snapshot()
         except Exception as exc:  # noqa: BLE001 - shown to the user, the server keeps serving
             self.errors += 1
             log.error("simulation raised:\n%s", traceback.format_exc())
@@ -285,6 +283,8 @@ class SimulationLoop:
         now = time.perf_counter()
         if force or now >= self._next_scene:
             self._next_scene = now + 1.0 / SCENE_HZ
+            if not self.halted_reason:  # once halted, the last good state stays on screen
+                self.good = self._snapshot()
             self.view.draw(self.good)
         if force or now >= self._next_plot:
             self._next_plot = now + 1.0 / PLOT_HZ
