@@ -56,17 +56,19 @@ class ReferenceSpec:
 
 @dataclass(frozen=True)
 class ControllerSpec:
+    """The controller section: its type plus every L1Config field, with L1Config's defaults."""
+
     type: str = "l1"
-    gamma: float = 1.0e5
-    omega_c: float = 12.0
-    zeta: float = 0.7
-    a_m: float = -5.0
-    lam: float = 1.0
-    theta_bound: float = 1000.0
-    sigma_bound: float = 1000.0
-    projection_epsilon: float = 0.1
-    regressor: str = "running-max"
-    k_sp: typing.Optional[float] = None
+    gamma: float = L1Config.gamma
+    omega_c: float = L1Config.omega_c
+    zeta: float = L1Config.zeta
+    a_m: float = L1Config.a_m
+    lam: float = L1Config.lam
+    theta_bound: float = L1Config.theta_bound
+    sigma_bound: float = L1Config.sigma_bound
+    projection_epsilon: float = L1Config.projection_epsilon
+    regressor: str = L1Config.regressor
+    k_sp: typing.Optional[float] = L1Config.k_sp
 
     def __post_init__(self):
         _choice("controller.type", self.type, CONTROLLER_TYPES)
@@ -74,9 +76,8 @@ class ControllerSpec:
         self.l1_config()  # raises InvalidParameter with the key's name
 
     def l1_config(self) -> L1Config:
-        return L1Config(gamma=self.gamma, omega_c=self.omega_c, zeta=self.zeta, a_m=self.a_m, lam=self.lam,
-                        theta_bound=self.theta_bound, sigma_bound=self.sigma_bound,
-                        projection_epsilon=self.projection_epsilon, regressor=self.regressor, k_sp=self.k_sp)
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(L1Config)}
+        return L1Config(**values)
 
 
 @dataclass(frozen=True)

@@ -144,3 +144,15 @@ def test_critical_delay_rises_with_lower_filter_bandwidth():
     slow = find_critical_delay(load_scenario("sinusoid", ["controller.omega_c=8"]), horizon=12.0, resolution=0.01,
                                high=0.4)
     assert 0.15 < fast.bounded_max < slow.bounded_max < 0.4
+
+
+def test_controller_section_mirrors_l1config():
+    """The scenario's controller section has every L1Config field, with the same defaults."""
+    import dataclasses as dc
+
+    from app.scenario import ControllerSpec
+    from controllers import L1Config
+
+    spec_fields = {f.name: f.default for f in dc.fields(ControllerSpec) if f.name != "type"}
+    assert spec_fields == {f.name: f.default for f in dc.fields(L1Config)}
+    assert ControllerSpec().l1_config() == L1Config()
