@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import cmath
 import math
-from dataclasses import dataclass, fields
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -78,9 +79,8 @@ class L1Config:
         return -1.0 / (2.0 * self.a_m)
 
     def replace(self, **changes) -> "L1Config":
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        values.update(changes)
-        return L1Config(**values)
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
 
 
 class JointController:
