@@ -14,20 +14,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
-from controllers import ControllerError
-from robots import RobotError
-
-from .dashboard.server import DashboardArgumentError
-from .errors import ScenarioError, UnknownScenario
+from .analysis.experiments import find_critical_delay
+from .analysis.summary import summarize
+from .config import load_scenario
+from .errors import AppError, UsageError
+from .outputs.atomic import check_out_dir
+from .sim import make_simulation
 
 EXIT_USAGE = 2
-
-
-class UsageError(ValueError):
-    """A command-line argument outside what is allowed."""
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
 
 
 class _Parser(argparse.ArgumentParser):
@@ -84,15 +83,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def cmd_run(args) -> int:
-    from .output import write_outputs
-    from .scenario import load_scenario
-    from .sim import make_simulation
-    from .summary import summarize
-
     scenario = load_scenario(args.scenario, args.overrides)
+    if args.out:
+        check_out_dir(args.out)  # before the run, not after it
     result = make_simulation(scenario).run()
     summary = summarize(result)
     if args.out:
+        from .outputs.files import write_outputs  # matplotlib only when files are asked for
+
         summary["files"] = [str(p) for p in write_outputs(result, args.out)]
     if args.json:
         print(json.dumps(summary))
@@ -101,53 +99,79 @@ def cmd_run(args) -> int:
     return 0
 
 
+def _num(x, spec: str, missing: str = "—") -> str:
+    """A metric for people: ``missing`` for None (JSON's null for a non-finite value)."""
+    return missing if x is None else format(x, spec)
+
+
 def _print_human(s: dict) -> None:
     print(f"{s['scenario']} on {s['robot']} ({s['controller']}): {s['status']}"
-          + (f" at t = {s['diverged_at']:.3f} s: {s['reason']}" if s["status"] == "diverged" else ""))
-    print(f"  simulated {s['sim_time']:.2f} s in {s['wall_time']:.2f} s ({s['real_time_factor']:.1f}x real time)")
-    print("  RMS error per joint [rad]: " + ", ".join(f"{x:.4f}" for x in s["rms_error"]))
-    print("  max |u| per joint [N m]:   " + ", ".join(f"{x:.3f}" for x in s["max_abs_u"]))
+          + (f" at t = {_num(s['diverged_at'], '.3f')} s: {s['reason']}" if s["status"] == "diverged" else ""))
+    print(f"  simulated {s['sim_time']:.2f} s in {s['wall_time']:.2f} s ({_num(s['real_time_factor'], '.1f')}x real time)")
+    print("  RMS error per joint [rad]: " + ", ".join(_num(x, ".4f") for x in s["rms_error"]))
+    print("  max |u| per joint [N m]:   " + ", ".join(_num(x, ".3f") for x in s["max_abs_u"]))
     if "settling_time" in s:
-        print("  2 % settling time [s]:     " + ", ".join("never" if x is None else f"{x:.3f}" for x in s["settling_time"]))
-        print("  overshoot [fraction]:      " + ", ".join(f"{x:.4f}" for x in s["overshoot"]))
+        print("  2 % settling time [s]:     " + ", ".join(_num(x, ".3f", "never") for x in s["settling_time"]))
+        print("  overshoot [fraction]:      " + ", ".join(_num(x, ".4f") for x in s["overshoot"]))
     for key in ("ee_error_rms", "ee_error_max", "max_force"):
         if key in s:
-            print(f"  {key}: {s[key]:.4f}")
+            print(f"  {key}: {_num(s[key], '.4f')}")
     if "switches" in s:
         print("  switches: " + ", ".join(f"{w['t']:.3f} s {w['from']}->{w['to']}" for w in s["switches"]))
     for f in s.get("files", []):
         print(f"  wrote {f}")
 
 
-def cmd_critical_delay(args) -> int:
-    from .experiments import find_critical_delay
-    from .scenario import load_scenario
+def _finite_or_none(x: float) -> float | None:
+    return x if math.isfinite(x) else None
 
+
+def check_critical_delay_args(scenario, horizon: float | None, resolution: float, high: float) -> float:
+    """The bisection's arguments against the scenario; the horizon it will use [s]."""
+    dt = scenario.sim.dt
+    horizon = scenario.duration if horizon is None else horizon
+    if int(round(horizon / dt)) < 1:
+        raise UsageError(f"--horizon: expected at least one control period (dt = {dt:g} s), got {horizon!r} s")
+    if not resolution < high:
+        raise UsageError(f"--resolution: expected a value below --max ({high:g} s), got {resolution!r} s")
+    if high > horizon:
+        raise UsageError(f"--max: expected a delay no longer than the horizon ({horizon:g} s), got {high!r} s")
+    return horizon
+
+
+def cmd_critical_delay(args) -> int:
     scenario = load_scenario(args.scenario, args.overrides)
-    found = find_critical_delay(scenario, horizon=args.horizon, resolution=args.resolution, high=args.max_delay)
+    horizon = check_critical_delay_args(scenario, args.horizon, args.resolution, args.max_delay)
+    found = find_critical_delay(scenario, horizon=horizon, resolution=args.resolution, high=args.max_delay)
     out = {"scenario": scenario.name, "robot": scenario.robot, "applies_to": scenario.delay.applies_to,
-           "omega_c": scenario.controller.omega_c, "horizon": args.horizon or scenario.duration,
-           "critical_delay": found.critical_delay, "bounded_max": found.bounded_max,
-           "unbounded_min": None if found.unbounded_min == float("inf") else found.unbounded_min, "runs": found.runs}
+           "omega_c": scenario.controller.omega_c, "horizon": horizon,
+           "critical_delay": _finite_or_none(found.critical_delay), "bounded_max": _finite_or_none(found.bounded_max),
+           "unbounded_min": _finite_or_none(found.unbounded_min), "runs": found.runs}
     if args.json:
-        print(json.dumps(out))
+        print(json.dumps(out, allow_nan=False))
+        return 0
+    head = f"critical delay of {scenario.name} ({scenario.delay.applies_to} part, ωc = {scenario.controller.omega_c:g})"
+    if out["bounded_max"] is None:
+        print(f"{head}: unbounded at every delay tried (already at 0 ms) ({found.runs} runs)")
+    elif out["unbounded_min"] is None:
+        print(f"{head}: bounded at every delay tried, up to {found.bounded_max * 1e3:.1f} ms ({found.runs} runs)")
     else:
-        print(f"critical delay of {scenario.name} ({scenario.delay.applies_to} part, ωc = {scenario.controller.omega_c:g}):"
-              f" bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
-              f"{'—' if out['unbounded_min'] is None else f'{found.unbounded_min * 1e3:.1f} ms'} ({found.runs} runs)")
+        print(f"{head}: bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
+              f"{found.unbounded_min * 1e3:.1f} ms ({found.runs} runs)")
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from .report import reproduce
+    from .outputs.report import reproduce  # matplotlib only for the commands that draw
 
+    check_out_dir(args.out)
     path = reproduce(args.out, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(f"wrote {path}")
     return 0
 
 
 def cmd_bench(args) -> int:
-    from .bench import format_bench, run_bench
+    from .outputs.bench import format_bench, run_bench
 
     result = run_bench(quick=args.quick)
     print(json.dumps(result) if args.json else format_bench(result))
@@ -167,11 +191,13 @@ def main(argv: list[str] | None = None) -> int:
         handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "reproduce": cmd_reproduce,
                    "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
         return handler(args)
-    except (UsageError, ScenarioError, UnknownScenario, RobotError, ControllerError, DashboardArgumentError) as exc:
+    except AppError as exc:
         print(f"l1arm: error: {exc}".splitlines()[0], file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        return 130
+        print("l1arm: interrupted; every file written so far is whole (each is written to a temporary name "
+              "and renamed), the one being written was not", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

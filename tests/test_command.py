@@ -4,10 +4,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from app.command_sim import eq37
-from app.scenario import load_scenario
+from app.sim.wrist import eq37
+from app.config import load_scenario
 from app.sim import make_simulation
-from app.summary import summarize
+from app.analysis.summary import summarize
 from controllers import FOLLOW, STATIC, ReferenceGenerator, Supervisor
 from robots import Kinematics
 
@@ -136,7 +136,7 @@ def test_paper_run_follows_the_wrist(paper_switching):
     assert s["ee_error_max"] < 0.04
     assert s["ee_error_rms"] < 0.02
     # the wrist really moved: its path spans more than 0.1 m
-    pw = res.extra["arrays"]["p_wrist"]
+    pw = res.command.arrays["p_wrist"]
     assert np.ptp(pw, axis=0).max() > 0.1
     np.testing.assert_allclose(pw[-1], eq37(22.0), atol=1e-12)
 
@@ -163,22 +163,22 @@ def test_catalog_arm_follows_scripted_wrist(robot):
     for k in range(4000):
         t = k * 0.001
         offset = 0.1 * min(t / 2.0, 1.0)
-        sim.set_wrist(p0 + offset * direction)
+        sim.task.set_wrist(p0 + offset * direction)
         sim.step()
         errors.append(np.linalg.norm(sim.ee_position - sim.wrist_position()))
         assert sim.status == "ok"
     assert FOLLOW in [w.to_mode for w in sim.supervisor.log]
     assert np.linalg.norm(sim.ee_position - (p0 + 0.1 * direction)) < 0.03
     assert max(errors) < 0.05
-    assert np.linalg.norm(sim.wrist_estimate - sim.wrist_position()) < 0.01
+    assert np.linalg.norm(sim.task.wrist_estimate - sim.wrist_position()) < 0.01
     assert np.linalg.norm(sim.force) == pytest.approx(5.0 * errors[-1], rel=0.05)
 
 
 def test_detached_wrist_exerts_no_force():
     """With the wrist detached the force is zero and the arm holds still in static positioning."""
     sim = make_simulation(load_scenario("drag", ["duration=2"]))
-    sim.set_attached(False)
-    sim.set_wrist(sim.ee_position + np.array([0.1, 0.0, 0.0]))
+    sim.task.set_attached(False)
+    sim.task.set_wrist(sim.ee_position + np.array([0.1, 0.0, 0.0]))
     for _ in range(4500):
         sim.step()
     assert np.all(sim.force == 0.0) and sim.mode == STATIC

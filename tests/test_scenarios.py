@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from app.errors import ScenarioError, UnknownScenario
-from app.scenario import builtin_names, load_scenario
+from app.config import builtin_names, load_scenario
 from app.sim import make_simulation
-from app.summary import summarize
+from app.analysis.summary import summarize
 
 
 def run(name, *overrides):
@@ -138,7 +138,7 @@ def test_delay_on_total_torque_diverges_at_once():
 
 def test_critical_delay_rises_with_lower_filter_bandwidth():
     """As the paper reports (233 → 275 ms), lowering ωc from 12 to 8 raises the critical delay."""
-    from app.experiments import find_critical_delay
+    from app.analysis.experiments import find_critical_delay
 
     fast = find_critical_delay(load_scenario("sinusoid"), horizon=12.0, resolution=0.01, high=0.4)
     slow = find_critical_delay(load_scenario("sinusoid", ["controller.omega_c=8"]), horizon=12.0, resolution=0.01,
@@ -150,7 +150,7 @@ def test_controller_section_mirrors_l1config():
     """The scenario's controller section has every L1Config field, with the same defaults."""
     import dataclasses as dc
 
-    from app.scenario import ControllerSpec
+    from app.config import ControllerSpec
     from controllers import L1Config
 
     spec_fields = {f.name: f.default for f in dc.fields(ControllerSpec) if f.name != "type"}

@@ -9,103 +9,26 @@ good state on screen, tells every client why, and waits for Reset; the server ke
 from __future__ import annotations
 
 import logging
-import math
 import threading
 import time
 import traceback
 from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
-from app.scenario import load_scenario
-from app.command_sim import CommandSimulation
-from app.sim import make_simulation
 from robots import load_robot
 
 from .inbox import Inbox
+from .live_scenario import build_simulation
 from .params import REBUILD, Settings
+from .plot_buffer import PlotBuffer, Snapshot
 
 log = logging.getLogger("l1arm.dashboard")
 
 SCENE_HZ = 30.0
 PLOT_HZ = 10.0
 STATUS_HZ = 4.0
-PLOT_WINDOW_S = 10.0
-PLOT_SAMPLE_S = 0.02  # one plot point per 20 ms of simulated time
 MAX_LAG_S = 0.25  # behind the wall clock by more than this: re-anchor and say so
-
-
-@dataclass
-class Snapshot:
-    """What the views draw (all copies; public joint order unless named _pin)."""
-
-    t: float
-    q_pin: np.ndarray
-    p_ee: np.ndarray
-    p_wrist: np.ndarray | None
-    force: np.ndarray
-    attached: bool
-    mode: str
-
-
-def build_simulation(settings: Settings, robot=None):
-    """The Simulation for a panel mode, with the settings' parameters applied (``robot``: a loaded one to reuse)."""
-    s = settings
-    paper = s.robot == "paper-arm"
-    # every mode runs the 1 kHz controller here: interactive real time comes first (the CLI's
-    # step and switching scenarios use finer periods for their reported numbers)
-    ov = [f"robot={s.robot}", "duration=1e9", "sim.dt=0.001", f"controller.type={s.controller_type}",
-          f"controller.gamma={s.gamma}", f"controller.omega_c={s.omega_c}", f"controller.regressor={s.regressor}",
-          f"delay.seconds={s.delay_ms / 1000.0}", f"delay.applies_to={s.applies_to}", f"noise.velocity={s.noise}",
-          f"base_motion.enabled={'true' if s.base_motion else 'false'}"]
-    if s.mode in ("drag", "switching"):
-        ov += [f"switching.f_cr={s.f_cr}", f"switching.v_cr={s.v_cr}"]
-    if s.mode == "step":
-        ov += [f"reference.alpha={s.alpha}"] + ([] if paper else ["initial.q=home"])
-    if s.mode == "sinusoid" and not paper:
-        ov += ["reference.offset=home", "reference.amplitude=0.3", "initial.q=reference"]
-    if s.mode == "switching" and not paper:
-        ov += ["initial.q=home"]
-    return make_simulation(load_scenario(s.mode, ov), robot)
-
-
-class PlotBuffer:
-    """A sliding window of decimated samples for the live plots."""
-
-    def __init__(self, n: int):
-        self.n = n
-        size = int(PLOT_WINDOW_S / PLOT_SAMPLE_S)
-        self.t = deque(maxlen=size)
-        self.q = deque(maxlen=size)
-        self.qd = deque(maxlen=size)
-        self.u = deque(maxlen=size)
-        self.r_tilde = deque(maxlen=size)
-        self.force = deque(maxlen=size)
-        self.speed = deque(maxlen=size)
-        self._next = -math.inf
-
-    def maybe_add(self, sim) -> None:
-        rec = sim.last
-        if rec is None or rec.t < self._next:
-            return
-        self._next = rec.t + PLOT_SAMPLE_S
-        self.t.append(rec.t)
-        self.q.append(rec.q)
-        self.qd.append(rec.qd)
-        self.u.append(rec.u)
-        self.r_tilde.append(rec.r_tilde)
-        self.force.append(float(np.linalg.norm(sim.force)))
-        self.speed.append(sim.ee_speed)
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        k = len(self.t)
-        z = np.zeros((0, self.n))
-        return {"t": np.array(self.t), "q": np.array(self.q).reshape(k, self.n) if k else z,
-                "qd": np.array(self.qd).reshape(k, self.n) if k else z,
-                "u": np.array(self.u).reshape(k, self.n) if k else z,
-                "r_tilde": np.array(self.r_tilde).reshape(k, self.n) if k else z,
-                "force": np.array(self.force), "speed": np.array(self.speed)}
 
 
 class NullView:
@@ -179,11 +102,11 @@ class SimulationLoop:
             else:
                 self._apply_live(changed)
             self.view.settings_applied(self.settings)
-        commanded = isinstance(self.sim, CommandSimulation)
-        if wrist is not None and commanded and self.settings.mode == "drag":
-            self.sim.set_wrist(np.asarray(wrist, dtype=float))
-        if attached is not None and commanded:
-            self.sim.set_attached(bool(attached))
+        task = self.sim.task
+        if wrist is not None and self.settings.mode == "drag":
+            task.set_wrist(np.asarray(wrist, dtype=float))
+        if attached is not None:
+            task.set_attached(bool(attached))
         for cmd in commands:
             if cmd == "reset":
                 self._rebuild()
@@ -213,10 +136,10 @@ class SimulationLoop:
             sim.set_noise(s.noise)
         if "base_motion" in changed:
             sim.set_base_motion(s.base_motion)
-        if changed & {"f_cr", "v_cr"} and isinstance(sim, CommandSimulation):
-            sim.set_thresholds(s.f_cr, s.v_cr)
-        if "alpha" in changed and s.mode == "step":
-            sim.set_step_alpha(s.alpha)
+        if changed & {"f_cr", "v_cr"}:
+            sim.task.set_thresholds(s.f_cr, s.v_cr)
+        if "alpha" in changed:
+            sim.task.set_step_alpha(s.alpha)
         if "speed" in changed:
             self._anchor()
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
+from app.config import DELAY_TARGETS
+from app.errors import AppError, quoted
 from controllers import CONTROLLER_TYPES, REGRESSORS
 from robots import robot_names
 
@@ -19,7 +21,6 @@ MODE_LABELS = {
     "sinusoid": "trajectory tracking: sinusoid",
     "switching": "the paper's scripted switching run",
 }
-APPLIES_TO = ("adaptive", "total")
 
 
 @dataclass(frozen=True)
@@ -40,14 +41,16 @@ RANGES: dict[str, Range] = {
     "alpha": Range(-2.0, 2.0, 0.1),  # [rad]
 }
 CHOICES: dict[str, tuple[str, ...]] = {
-    "mode": MODES, "controller_type": CONTROLLER_TYPES, "regressor": REGRESSORS, "applies_to": APPLIES_TO,
+    "mode": MODES, "controller_type": CONTROLLER_TYPES, "regressor": REGRESSORS, "applies_to": DELAY_TARGETS,
 }
 
 
-class RefusedValue(ValueError):
+class RefusedValue(AppError):
+    """A browser value the server does not take (named, expected, and at most 80 characters of it)."""
+
     def __init__(self, name: str, value, expected: str):
         self.name, self.value, self.expected = name, value, expected
-        super().__init__(f"{name}: expected {expected}, got {value!r}")
+        super().__init__(f"{name}: expected {expected}, got {quoted(value)}")
 
 
 def clamp(name: str, value) -> float:

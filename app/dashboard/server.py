@@ -5,20 +5,17 @@ from __future__ import annotations
 import logging
 import time
 
+from app.errors import DashboardArgumentError, quoted
 from robots import robot_names
 
 from .params import MODES, Settings
 
 
-class DashboardArgumentError(ValueError):
-    pass
-
-
 def settings_from_args(robot: str | None, scenario: str) -> Settings:
     if robot is not None and robot not in robot_names():
-        raise DashboardArgumentError(f"--robot: unknown robot {robot!r}; the catalog has: {', '.join(robot_names())}")
+        raise DashboardArgumentError(f"--robot: unknown robot {quoted(robot)}; the catalog has: {', '.join(robot_names())}")
     if scenario not in MODES:
-        raise DashboardArgumentError(f"--scenario: expected one of {' | '.join(MODES)}, got {scenario!r}")
+        raise DashboardArgumentError(f"--scenario: expected one of {' | '.join(MODES)}, got {quoted(scenario)}")
     return Settings(mode=scenario, robot=robot or "paper-arm")
 
 

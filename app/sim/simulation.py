@@ -1,118 +1,71 @@
-"""Simulation: Plant + controller + reference + sensor models + delay line + base motion.
+"""Simulation: Plant + controller + delay line + noise + base motion, driven by a task.
 
-One ``step()`` is one control period dt: measure, form r = ė + Λ e, run the controller, pass
-its command through the delay line, and advance the plant by dt in ``sim.substeps`` sub-steps.
-The A_m r part of u_T = u + A_m r is closed continuously inside the plant integration (a fast
-joint servo: stiffness −a_m Λ, damping −a_m on the measured state) unless the delay applies to
-the total torque, in which case the sampled u_T goes through the delay line (see PAPER_NOTES,
-"Where the actuator delay acts"). Same seed, same trajectory, bit for bit.
+One ``step()`` is one control period dt: measure, ask the task for the reference, form
+r = ė + Λ e, run the controller, pass its command through the delay line, and advance the plant
+by dt in ``sim.substeps`` sub-steps. The A_m r part of u_T = u + A_m r is closed continuously
+inside the plant integration (a fast joint servo: stiffness −a_m Λ, damping −a_m on the measured
+state) unless the delay applies to the total torque, in which case the sampled u_T goes through
+the delay line (docs/model.md, "Where the actuator delay acts"). Same seed, same trajectory, bit
+for bit. The task (``TrackingTask`` or ``CommandFollowingTask``) supplies what differs.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from controllers import ConstantReference, SinusoidReference, make_controller
+from app.config import Scenario
+from controllers import make_controller
 from robots import Kinematics, Plant, Robot, load_robot
 
-from .delay import DelayLine
-from .scenario import Scenario
-
-PAPER_PHASE = (0.0, 0.0, math.pi / 2)
-
-
-def resolve_joint_spec(spec, robot: Robot, what: str, reference_q0=None) -> np.ndarray:
-    if isinstance(spec, str):
-        if spec == "zero":
-            return np.zeros(robot.nv)
-        if spec == "home":
-            return np.array(robot.home)
-        if spec == "reference":
-            return np.array(reference_q0)
-        if spec == "paper":
-            out = np.zeros(robot.nv)
-            out[: min(3, robot.nv)] = PAPER_PHASE[: min(3, robot.nv)]
-            return out
-    arr = np.asarray(spec, dtype=float)
-    if arr.size == 1:
-        return np.full(robot.nv, float(arr[0]))
-    return robot.check_vector(arr, what)
+from .build import base_acceleration, initial_q, resolve_joint_spec
+from .command_following import CommandFollowingTask
+from .delay_line import DelayLine
+from .results import RunResult, StepRecord, check_run_size
+from .tracking import TrackingTask
 
 
-def build_reference(scenario: Scenario, robot: Robot, q0: np.ndarray):
-    ref = scenario.reference
-    if ref.type == "step":
-        return ConstantReference(q0 + ref.alpha)
-    if ref.type == "sinusoid":
-        return SinusoidReference(resolve_joint_spec(ref.offset, robot, "reference.offset"), ref.amplitude,
-                                 ref.omega, resolve_joint_spec(ref.phase, robot, "reference.phase"))
-    raise ValueError(f"reference.type {ref.type!r} needs the command-following simulation")
-
-
-def base_acceleration(spec, t: float) -> np.ndarray:
-    """Eq. 30: a_base = A (sin ωt, cos ωt, cos ωt) [m/s²]."""
-    s, c = math.sin(spec.omega * t), math.cos(spec.omega * t)
-    return spec.amplitude * np.array([s, c, c])
-
-
-@dataclass(slots=True)
-class StepRecord:
-    """What one control period produced (public order, copies)."""
-
-    t: float
-    q: np.ndarray
-    v: np.ndarray
-    qd: np.ndarray
-    qd_dot: np.ndarray
-    u: np.ndarray  # adaptive part computed now
-    u_applied: np.ndarray  # what reached the plant's feed-forward (delayed)
-    u_total: np.ndarray  # u + A_m r with the measured r
-    r: np.ndarray
-    r_tilde: np.ndarray
-    eta_hat: np.ndarray
+def make_task(scenario: Scenario, robot: Robot, kinematics: Kinematics, q0: np.ndarray, dt: float):
+    """The task a scenario's reference asks for."""
+    if scenario.reference.type == "switching-task":
+        return CommandFollowingTask(scenario, robot, kinematics, q0, dt)
+    return TrackingTask(scenario, robot, kinematics, q0)
 
 
 class Simulation:
-    """Explicit state; ``step()`` advances one control period; ``run()`` records a whole run."""
+    """Explicit state; ``step()`` advances one control period; ``run()`` records a whole run.
 
-    def __init__(self, scenario: Scenario, robot: Robot | None = None):
+    ``delay_capacity_s`` [s]: how much command history the delay line keeps, so that a delay
+    raised live (the dashboard) reads commands that were really sent.
+    """
+
+    def __init__(self, scenario: Scenario, robot: Robot | None = None, delay_capacity_s: float = 0.0):
         self.scenario = scenario
         self.robot = robot if robot is not None and robot.name == scenario.robot else load_robot(scenario.robot)
         self.kinematics = Kinematics(self.robot)
         self.dt = scenario.sim.dt
+        self.delay_capacity_s = float(delay_capacity_s)
         self.reset()
-
-    # -- construction / reset -------------------------------------------------------------------
-    def _initial_q(self) -> np.ndarray:
-        sc, robot = self.scenario, self.robot
-        q_ref0 = None
-        if sc.initial.q == "reference":
-            if sc.reference.type == "sinusoid":
-                q_ref0 = build_reference(sc, robot, np.zeros(robot.nv))(0.0)[0]
-            else:
-                q_ref0 = np.zeros(robot.nv) if sc.robot == "paper-arm" else np.array(robot.home)
-        return resolve_joint_spec(sc.initial.q, robot, "initial.q", q_ref0)
 
     def reset(self) -> None:
         sc, robot = self.scenario, self.robot
         n = robot.nv
-        q0 = self._initial_q()
+        q0 = initial_q(sc, robot)
         v0 = resolve_joint_spec(sc.initial.v, robot, "initial.v")
         self.q0 = q0
         self.plant = Plant(robot, q0, v0)
         self.config = sc.controller.l1_config()
         self.controller = make_controller(sc.controller.type, self.config, n, self.dt)
-        self.reference = self._make_reference(q0)
+        self.task = make_task(sc, robot, self.kinematics, q0, self.dt)
         self.rng = np.random.default_rng(sc.seed)
         self._noise = np.zeros(n)
         self._noise_next = 0.0
         self._delay_seconds = sc.delay.seconds
         self._applies_to = sc.delay.applies_to
-        self.delay_line = DelayLine(self.delay_steps, 2 * n)  # (u, du/dt) per period
+        capacity = int(round(self.delay_capacity_s / self.dt))
+        self.delay_line = DelayLine(self.delay_steps, 2 * n, capacity)  # (u, du/dt) per period
         self._noise_amplitude = sc.noise.velocity
         self._noise_hold = sc.noise.hold
         self._base_motion = sc.base_motion.enabled
@@ -124,41 +77,50 @@ class Simulation:
         self._u_prev = np.zeros(n)
         self._zeros = np.zeros(n)
         self._sync_servo()
-        qd, qd_dot, _ = self.reference(0.0)
+        qd, qd_dot, _ = self.task.initial_reference()
         r0 = (v0 - qd_dot) + self.config.lam * (q0 - qd)
         self.controller.reset(r0)
         self.last: StepRecord | None = None
-
-    def _make_reference(self, q0):
-        return build_reference(self.scenario, self.robot, q0)
 
     @property
     def delay_steps(self) -> int:
         return int(round(self._delay_seconds / self.dt))
 
-    # -- what a viewer reads (trajectory tracking has no wrist; CommandSimulation overrides) ----
-    supervisor = None
-    mode = "tracking"
-    attached = False
+    @property
+    def delay_seconds(self) -> float:
+        return self._delay_seconds
+
+    # -- what a viewer reads (the task answers; the simulation knows no task) --------------------
+    @property
+    def mode(self) -> str:
+        return self.task.mode
+
+    @property
+    def attached(self) -> bool:
+        return self.task.attached
 
     @property
     def force(self) -> np.ndarray:
-        """The interaction force F_world [N] (none in trajectory tracking)."""
-        return np.zeros(3)
+        """The interaction force F_world [N] (zero in trajectory tracking)."""
+        return self.task.force
+
+    @property
+    def supervisor(self):
+        return self.task.supervisor
 
     @property
     def ee_position(self) -> np.ndarray:
-        """p_world_ee [m] of the current state."""
-        return self.kinematics.ee_position(self.plant.q)
+        """p_world_ee [m]."""
+        return self.task.ee_position(self.plant.q)
 
     @property
     def ee_speed(self) -> float:
-        """|v_world_ee| [m/s] of the current state."""
-        v_ee = self.kinematics.ee_jacobian(self.plant.q) @ self.plant.v
-        return math.sqrt(float(v_ee @ v_ee))
+        """|v_world_ee| [m/s]."""
+        return self.task.ee_speed(self.plant.q, self.plant.v)
 
     def wrist_position(self, t: float | None = None) -> np.ndarray | None:
-        return None
+        """p_world_wrist [m] at t (default: now), or None when the task has no wrist."""
+        return self.task.wrist_position(self.t if t is None else t)
 
     # -- live parameters (the dashboard's simulation thread calls these between steps) ------------
     def set_controller_config(self, config) -> None:
@@ -167,7 +129,7 @@ class Simulation:
         self._sync_servo()
 
     def set_controller_type(self, kind: str) -> None:
-        """Swap the controller (l1 | pd | reference-system) live; the new one starts from r̂ = r."""
+        """Swap the controller (any of ``CONTROLLER_TYPES``) live; the new one starts from r̂ = r."""
         if kind == self.controller.kind:
             return
         new = make_controller(kind, self.config, self.robot.nv, self.dt)
@@ -175,13 +137,8 @@ class Simulation:
         new.reset(r)
         self.controller = new
 
-    def set_step_alpha(self, alpha: float) -> None:
-        """Move a step reference's target to q(0) + α live (the run continues from where it is)."""
-        if self.scenario.reference.type != "step":
-            raise ValueError(f"set_step_alpha: the reference is {self.scenario.reference.type!r}, not a step")
-        self.reference = ConstantReference(self.q0 + float(alpha))
-
     def set_delay(self, seconds: float, applies_to: str | None = None) -> None:
+        """Change the delay live; a longer delay reads the commands really sent (``DelayLine.resized``)."""
         self._delay_seconds = max(0.0, float(seconds))
         if applies_to is not None:
             self._applies_to = applies_to
@@ -201,20 +158,10 @@ class Simulation:
 
     # -- one control period ------------------------------------------------------------------
     def _measure_velocity_noise(self) -> np.ndarray:
-        if self._noise_amplitude > 0.0:
-            if self.t >= self._noise_next - 1e-9:
-                self._noise = self.rng.uniform(-self._noise_amplitude, self._noise_amplitude, self.robot.nv)
-                self._noise_next = self.t + self._noise_hold
+        if self.t >= self._noise_next - 1e-9:
+            self._noise = self.rng.uniform(-self._noise_amplitude, self._noise_amplitude, self.robot.nv)
+            self._noise_next = self.t + self._noise_hold
         return self._noise
-
-    def _reference_now(self, q_meas, v_meas):
-        return self.reference(self.t)
-
-    def _after_reference(self, r) -> None:
-        """Hook: the command-following simulation re-initialises the predictor here at a switch."""
-
-    def _external_torque(self, q_meas) -> None:
-        """Hook for the interaction force (command following)."""
 
     def _f_true(self, r_true, qd_ddot, qd_dot, v_true) -> np.ndarray:
         """f = A_m r + u − ṙ with ṙ = q̈ − q̈d + Λ (q̇ − q̇d), from the plant's current q̈."""
@@ -223,19 +170,20 @@ class Simulation:
 
     def step(self) -> StepRecord | None:
         """One control period; None (and status ``diverged``) if the state at its start has diverged."""
-        sc, cfg = self.scenario, self.config
+        sc, cfg, task = self.scenario, self.config, self.task
         q = self.plant.q
         v = self.plant.v
         noisy = self._noise_amplitude > 0.0
         noise = self._measure_velocity_noise() if noisy else None
         v_meas = v + noise if noisy else v
-        qd, qd_dot, qd_ddot = self._reference_now(q, v_meas)
+        qd, qd_dot, qd_ddot = task.reference(self.t, q, v_meas)
         a_m, lam = cfg.a_m, cfg.lam
         e = q - qd
         if self._diverged(e, v):
             return None
         r = (v_meas - qd_dot) + lam * e
-        self._after_reference(r)
+        if task.take_reinit():  # a switch to static positioning restarts the predictor at r
+            self.controller.reinit_predictor(r)
         f_true = None
         if self.controller.kind == "reference-system":
             f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v)
@@ -246,7 +194,9 @@ class Simulation:
             predictor_u = self.delay_line.peek()[: self.robot.nv]  # the u the plant receives this period
         u = self.controller.step(r, f_true=f_true, predictor_u=predictor_u)
         u_total = self.controller.total_torque(u, r)
-        self._external_torque(q)
+        tau_ext = task.external_torque()
+        if tau_ext is not None:
+            self.plant.set_external_torque(tau_ext)
         if self._base_motion:
             self.plant.set_base_acceleration(base_acceleration(sc.base_motion, self.t + 0.5 * self.dt))
         n = self.robot.nv
@@ -257,7 +207,7 @@ class Simulation:
             # u and its rate travel the delay line together: the plant ramps u over the period
             # as C(s)'s continuous output does (a hold of u would lag it by half a period)
             u_rate = self.controller.u_rate
-            if delayed:
+            if delayed or self.delay_line.capacity > 0:  # with history kept, every command is recorded
                 out = self.delay_line.push(np.concatenate((u, u_rate)))
                 u_applied, u_rate = out[:n], out[n:]
             else:
@@ -268,7 +218,8 @@ class Simulation:
             self.plant.step(self.dt, ff, ff_rate, substeps=sc.sim.substeps)
         self._u_prev = u
         ctrl = self.controller
-        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl.r_tilde, ctrl.eta_hat)
+        rec = StepRecord(self.t, q, v, qd, qd_dot, u, u_applied, u_total, r, ctrl.r_tilde, ctrl.eta_hat,
+                         task.sample())
         self.last = rec
         self.t = (self.k + 1) * self.dt
         self.k += 1
@@ -301,61 +252,32 @@ class Simulation:
         self.reason = reason
 
     # -- a whole run ------------------------------------------------------------------------
-    def run(self, duration: float | None = None) -> "RunResult":
+    def run(self, duration: float | None = None, record: bool = True) -> RunResult:
+        """Run to ``duration`` (default: the scenario's) or divergence.
+
+        ``record``: keep every period's record (False: only the status and timing, for experiments
+        that need no trajectory). A recorded run larger than ``RUN_MEMORY_BUDGET`` is refused
+        before it starts (``RunTooLarge``).
+        """
         duration = self.scenario.duration if duration is None else duration
         steps = int(round(duration / self.dt))
-        n = self.robot.nv
-        names = ("q", "v", "qd", "qd_dot", "u", "u_applied", "u_total", "r", "r_tilde", "eta_hat")
-        records = []
+        if record:
+            check_run_size(steps, self.robot.nv, self.dt)
+        records: list[StepRecord] = []
         wall0 = time.perf_counter()
         for _ in range(steps):
             rec = self.step()
             if rec is None:
                 break
-            records.append(rec)
-        done = len(records)
-        arrays = {k: np.array([getattr(rec, k) for rec in records]).reshape(done, n) for k in names}
-        t = np.array([rec.t for rec in records])
+            if record:
+                records.append(rec)
         wall = time.perf_counter() - wall0
-        return RunResult(scenario=self.scenario, robot=self.robot.name, status=self.status,
-                         diverged_at=self.diverged_at, reason=self.reason, sim_time=done * self.dt,
-                         wall_time=wall, t=t, **arrays, extra=self._extra_arrays(records))
-
-    def _extra_arrays(self, records) -> dict:
-        return {}
+        log = self.task.build_log([rec.command for rec in records])
+        return RunResult.from_records(self.scenario, self.robot.name, self.status, self.diverged_at, self.reason,
+                                      self.dt, wall, records, self.robot.nv, command=log,
+                                      sim_time=self.k * self.dt)
 
 
-@dataclass
-class RunResult:
-    scenario: Scenario
-    robot: str
-    status: str
-    diverged_at: float | None
-    reason: str
-    sim_time: float
-    wall_time: float
-    t: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    qd: np.ndarray
-    qd_dot: np.ndarray
-    u: np.ndarray
-    u_applied: np.ndarray
-    u_total: np.ndarray
-    r: np.ndarray
-    r_tilde: np.ndarray
-    eta_hat: np.ndarray
-    extra: dict
-
-    @property
-    def real_time_factor(self) -> float:
-        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
-
-
-def make_simulation(scenario: Scenario, robot: Robot | None = None) -> Simulation:
-    """The simulation a scenario needs (command following and switching have their own)."""
-    if scenario.reference.type == "switching-task":
-        from .command_sim import CommandSimulation
-
-        return CommandSimulation(scenario, robot)
-    return Simulation(scenario, robot)
+def make_simulation(scenario: Scenario, robot: Robot | None = None, delay_capacity_s: float = 0.0) -> Simulation:
+    """The simulation of a scenario (its task chosen by ``reference.type``)."""
+    return Simulation(scenario, robot, delay_capacity_s)

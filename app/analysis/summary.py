@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .metrics import overshoot, rms, settling_time
-from .sim import RunResult
+from app.sim import CommandLog, RunResult
 
 
 def finite_or_none(x):
@@ -50,5 +50,20 @@ def summarize(result: RunResult) -> dict:
         out["max_settling_time"] = finite_or_none(np.max(ts))
         out["overshoot"] = finite_or_none(overshoot(result.q, target, start))
         out["alpha"] = sc.reference.alpha
-    out.update(result.extra.get("summary", {}))
+    if result.command is not None:
+        out.update(command_summary(result.t, result.command, sc.wrist.move_from, sc.wrist.move_until))
     return out
+
+
+def command_summary(t: np.ndarray, log: CommandLog, move_from: float, move_until: float) -> dict:
+    """Command following: the switches, |p_ee − p_wrist| while the wrist moves, the largest |F|."""
+    force_norm = np.linalg.norm(log.arrays["force"], axis=1)
+    ee_err = np.linalg.norm(log.arrays["p_ee"] - log.arrays["p_wrist"], axis=1)
+    window = (t >= move_from) & (t <= move_until)
+    return {
+        "switches": [s.as_dict() for s in log.switches],
+        "ee_error_rms": float(rms(ee_err[window])) if window.any() else None,
+        "ee_error_max": float(ee_err[window].max()) if window.any() else None,
+        "max_force": float(force_norm.max()) if len(force_norm) else 0.0,
+        "final_mode": log.final_mode,
+    }

@@ -8,6 +8,8 @@ from typing import Callable
 
 import numpy as np
 
+from app.errors import UsageError
+
 
 def rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
     """Root mean square along ``axis`` (per joint for a (steps, n) array)."""
@@ -63,9 +65,9 @@ def critical_delay(bounded: Callable[[float], bool], low: float = 0.0, high: flo
     Assumes one boundary in [low, high]: bounded at low. Returns the bracket to ``resolution``.
     """
     if not resolution > 0.0:
-        raise ValueError(f"resolution: expected a number > 0, got {resolution!r}")
+        raise UsageError(f"resolution: expected a number > 0, got {resolution!r}")
     if not 0.0 <= low < high:
-        raise ValueError(f"delay bracket: expected 0 <= low < high, got [{low!r}, {high!r}]")
+        raise UsageError(f"delay bracket: expected 0 <= low < high, got [{low!r}, {high!r}]")
     runs = 1
     if not bounded(low):
         return CriticalDelay(math.nan, math.nan, low, runs)

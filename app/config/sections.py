@@ -1,29 +1,24 @@
-"""Scenario: frozen dataclasses loaded from YAML with ``yaml.safe_load``, strictly.
+"""The sections of a scenario: frozen dataclasses validated in ``__post_init__``.
 
-An unknown key, a missing required key or a value of the wrong kind is a ``ScenarioError``
-naming the file (or ``--set``) and the dotted key (the mechanics are in ``strict_yaml``).
-``--set a.b=value`` overrides are applied to the raw mapping before validation, so they are
-checked exactly like the file.
+Each raises ``Invalid`` (from ``strict_yaml``) naming its dotted key; the loader adds the source.
+The option lists (``REFERENCE_TYPES``, ``DELAY_TARGETS``, the controller types) are defined here
+once: the dashboard offers exactly these.
 """
 
 import dataclasses
 import typing
-from dataclasses import dataclass, field
-from pathlib import Path
-
-import yaml
+from dataclasses import dataclass
 
 from controllers import CONTROLLER_TYPES, REGRESSORS, L1Config
-from robots import robot_names
 
-from .errors import ScenarioError, UnknownScenario
 from .strict_yaml import Invalid as _Invalid
-from .strict_yaml import JointSpec, apply_overrides, build
+from .strict_yaml import JointSpec
 from .strict_yaml import choice as _choice
 from .strict_yaml import finite as _finite
 from .strict_yaml import joint_spec as _joint_spec
 
-SCENARIO_DIR = Path(__file__).with_name("scenarios")
+REFERENCE_TYPES = ("step", "sinusoid", "switching-task")
+DELAY_TARGETS = ("adaptive", "total")  # what the actuator delay acts on: u alone, or u_T
 
 
 @dataclass(frozen=True)
@@ -46,7 +41,7 @@ class ReferenceSpec:
     phase: JointSpec = "paper"  # paper (0, 0, π/2, then 0) | [rad]
 
     def __post_init__(self):
-        _choice("reference.type", self.type, ("step", "sinusoid", "switching-task"))
+        _choice("reference.type", self.type, REFERENCE_TYPES)
         _finite("reference.alpha", self.alpha)
         _joint_spec("reference.offset", self.offset, ("zero", "home"))
         _finite("reference.amplitude", self.amplitude)
@@ -55,29 +50,20 @@ class ReferenceSpec:
 
 
 @dataclass(frozen=True)
-class ControllerSpec:
-    """The controller section: its type plus every L1Config field, with L1Config's defaults."""
+class ControllerSpec(L1Config):
+    """The controller section: ``type`` plus every ``L1Config`` field (inherited: one source of
+    names, types, defaults and validation)."""
 
     type: str = "l1"
-    gamma: float = L1Config.gamma
-    omega_c: float = L1Config.omega_c
-    zeta: float = L1Config.zeta
-    a_m: float = L1Config.a_m
-    lam: float = L1Config.lam
-    theta_bound: float = L1Config.theta_bound
-    sigma_bound: float = L1Config.sigma_bound
-    projection_epsilon: float = L1Config.projection_epsilon
-    regressor: str = L1Config.regressor
-    k_sp: typing.Optional[float] = L1Config.k_sp
 
     def __post_init__(self):
         _choice("controller.type", self.type, CONTROLLER_TYPES)
         _choice("controller.regressor", self.regressor, REGRESSORS)
-        self.l1_config()  # raises InvalidParameter with the key's name
+        super().__post_init__()  # raises InvalidParameter with the key's name
 
     def l1_config(self) -> L1Config:
-        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(L1Config)}
-        return L1Config(**values)
+        """The controller's parameters alone (without ``type``)."""
+        return L1Config(**{f.name: getattr(self, f.name) for f in dataclasses.fields(L1Config)})
 
 
 @dataclass(frozen=True)
@@ -88,7 +74,7 @@ class DelaySpec:
 
     def __post_init__(self):
         _finite("delay.seconds", self.seconds, minimum=0.0)
-        _choice("delay.applies_to", self.applies_to, ("adaptive", "total"))
+        _choice("delay.applies_to", self.applies_to, DELAY_TARGETS)
 
 
 @dataclass(frozen=True)
@@ -194,83 +180,3 @@ class SimSpec:
         if not 1 <= self.substeps <= 1000:
             raise _Invalid("sim.substeps", f"expected an integer in 1..1000, got {self.substeps!r}")
         _finite("sim.divergence_bound", self.divergence_bound, minimum=0.0, strict=True)
-
-
-@dataclass(frozen=True)
-class Scenario:
-    name: str
-    duration: float  # [s]
-    reference: ReferenceSpec
-    description: str = ""
-    robot: str = "paper-arm"
-    seed: int = 0
-    initial: InitialState = field(default_factory=InitialState)
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
-    delay: DelaySpec = field(default_factory=DelaySpec)
-    noise: NoiseSpec = field(default_factory=NoiseSpec)
-    base_motion: BaseMotionSpec = field(default_factory=BaseMotionSpec)
-    interaction: InteractionSpec = field(default_factory=InteractionSpec)
-    command: CommandSpec = field(default_factory=CommandSpec)
-    switching: SwitchingSpec = field(default_factory=SwitchingSpec)
-    wrist: WristSpec = field(default_factory=WristSpec)
-    sim: SimSpec = field(default_factory=SimSpec)
-
-    def __post_init__(self):
-        _finite("duration", self.duration, minimum=0.0, strict=True)
-        known = robot_names()
-        if self.robot not in known:
-            raise _Invalid("robot", f"unknown robot {self.robot!r}; the catalog has: {', '.join(known)}")
-        if self.seed < 0:
-            raise _Invalid("seed", f"expected an integer >= 0, got {self.seed!r}")
-
-    def replace(self, **sections) -> "Scenario":
-        return dataclasses.replace(self, **sections)
-
-
-def builtin_names() -> list[str]:
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
-
-
-def scenario_source(name_or_path: str) -> Path:
-    path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml") or path.exists():
-        if not path.is_file():
-            raise UnknownScenario(name_or_path, builtin_names())
-        return path
-    candidate = SCENARIO_DIR / f"{name_or_path}.yaml"
-    if not candidate.is_file():
-        raise UnknownScenario(name_or_path, builtin_names())
-    return candidate
-
-
-def read_raw(path: Path) -> dict:
-    try:
-        with open(path, encoding="utf-8") as f:
-            raw = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(str(path), "<file>", f"not valid YAML: {exc}".splitlines()[0]) from None
-    if not isinstance(raw, dict):
-        raise ScenarioError(str(path), "<top>", "expected a mapping of keys")
-    return raw
-
-
-def scenario_from_dict(raw: dict, source: str, overrides: list[str] | None = None) -> Scenario:
-    data = raw
-    if overrides:
-        data = apply_overrides(raw, overrides)
-        try:
-            build(Scenario, data)
-        except _Invalid as exc:
-            in_override = any(t.split("=", 1)[0].strip() == exc.key or exc.key.startswith(t.split("=", 1)[0].strip())
-                              for t in overrides)
-            raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
-    try:
-        return build(Scenario, data)
-    except _Invalid as exc:
-        raise ScenarioError(source, exc.key, exc.message) from None
-
-
-def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:
-    """A built-in scenario by name, or a YAML file; overrides are 'dotted.key=value' strings."""
-    path = scenario_source(name_or_path)
-    return scenario_from_dict(read_raw(path), str(path), overrides)

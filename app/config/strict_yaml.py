@@ -7,18 +7,22 @@ raise ``Invalid`` too (or a ``ValueError`` carrying ``name`` and ``expected``).
 
 import dataclasses
 import math
+import types
 import typing
 
 import yaml
 
-from .errors import ScenarioError
+from app.errors import AppError, ScenarioError
 
 JointSpec = typing.Union[str, list]  # a keyword ("zero", "home", ...) or a list of numbers
 
 
-class Invalid(Exception):
+class Invalid(AppError):
+    """A value at ``key`` that the strict loader refuses (the loader adds the source)."""
+
     def __init__(self, key: str, message: str):
         self.key, self.message = key, message
+        super().__init__(f"key {key!r}: {message}")
 
 
 # -- validation helpers (raise Invalid; the loader adds the source) -----------------------------
@@ -80,7 +84,7 @@ def _coerce(key: str, tp, value):
         if isinstance(value, list):
             return [_coerce(key, float, x) for x in value]
         return value
-    if origin is typing.Union:  # Optional[float]
+    if origin is typing.Union or origin is types.UnionType:  # Optional[float], float | None
         args = [a for a in typing.get_args(tp) if a is not type(None)]
         return None if value is None else _coerce(key, args[0], value)
     if dataclasses.is_dataclass(tp):

@@ -14,23 +14,31 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from .scenario import load_scenario
-from .sim import make_simulation
-from .summary import summarize
+from app.analysis.summary import summarize
+from app.config import for_robot, load_scenario
+from app.sim import make_simulation
+from controllers import L1Config, L1Controller
+from robots import Plant, load_robot
+
+from .paper_numbers import PAPER
 
 ACCURACY_TARGET = 0.005
-_OTHER_ROBOT_SET = ["reference.offset=home", "reference.amplitude=0.3", "initial.q=reference"]
+#: the paper's published value of a default-step metric, printed beside ours
+PAPER_METRICS = {("sinusoid", "max_rms_error"): PAPER.sinusoid_rms_rad,
+                 ("step", "max_settling_time"): PAPER.step_settling_time_s}
 
 
-def _speed(name: str, overrides: list[str], duration: float | None) -> dict:
-    sc = load_scenario(name, overrides)
+def _speed(name: str, robot: str | None, duration: float | None) -> dict:
+    sc = load_scenario(name)
+    if robot is not None:
+        sc = for_robot(sc, robot)
     if duration is not None:
         sc = dataclasses.replace(sc, duration=duration)
     res = make_simulation(sc).run()
     steps = len(res.t)
     return {"scenario": name, "robot": sc.robot, "sim_time": res.sim_time, "wall_time": res.wall_time,
             "real_time_factor": res.real_time_factor, "us_per_step": 1e6 * res.wall_time / max(steps, 1),
-            "status": res.status}
+            "status": res.status, "reason": res.reason}
 
 
 def _quarter(sc):
@@ -53,7 +61,8 @@ def accuracy(name: str, duration: float | None = None) -> dict:
     if duration is not None:
         sc = dataclasses.replace(sc, duration=duration)
     fine = _quarter(sc)
-    a = _metrics(summarize(make_simulation(sc).run()))
+    summary = summarize(make_simulation(sc).run())
+    a = _metrics(summary)
     b = _metrics(summarize(make_simulation(fine).run()))
     rows = {}
     for key in a:
@@ -67,13 +76,12 @@ def accuracy(name: str, duration: float | None = None) -> dict:
         rows[key] = {"default": a[key], "quarter_step": ref, "relative_difference": rel,
                      "within_target": rel <= ACCURACY_TARGET}
     return {"scenario": name, "dt": sc.sim.dt, "substeps": sc.sim.substeps, "quarter_dt": fine.sim.dt,
-            "metrics": rows, "all_within_target": all(r["within_target"] for r in rows.values())}
+            "metrics": rows, "all_within_target": all(r["within_target"] for r in rows.values()),
+            "paper": {key: {"ours": summary[key], "paper": value}
+                      for (scenario, key), value in PAPER_METRICS.items() if scenario == name}}
 
 
 def _component_times() -> dict:
-    from controllers import L1Config, L1Controller
-    from robots import Plant, load_robot
-
     n = 20000
     aba_by_robot = {}
     for name in ("paper-arm", "ur5", "panda"):
@@ -104,13 +112,9 @@ def _component_times() -> dict:
 
 def run_bench(quick: bool = False) -> dict:
     dur = 2.0 if quick else None
-    speed = [_speed(n, [], dur) for n in ("step", "sinusoid", "delay", "base-motion", "velocity-noise")]
-    for robot in ("ur5", "panda"):
-        speed.append(_speed("sinusoid", [f"robot={robot}"] + _OTHER_ROBOT_SET, dur))
-    try:
-        speed.append(_speed("switching", [], dur))
-    except Exception:  # noqa: BLE001 - the scenario exists once Section 5 is built
-        pass
+    speed = [_speed(n, None, dur) for n in ("step", "sinusoid", "delay", "base-motion", "velocity-noise")]
+    speed += [_speed("sinusoid", robot, dur) for robot in ("ur5", "panda")]
+    speed.append(_speed("switching", None, dur))
     acc = [accuracy(n, 2.0 if quick else None) for n in ("step", "sinusoid")]
     if not quick:
         acc.append(accuracy("switching"))
@@ -124,7 +128,8 @@ def format_bench(b: dict) -> str:
              f"  {'scenario':16s} {'robot':10s} {'sim s':>6s} {'wall s':>7s} {'x real time':>11s} {'us/step':>8s}"]
     for s in b["speed"]:
         lines.append(f"  {s['scenario']:16s} {s['robot']:10s} {s['sim_time']:6.1f} {s['wall_time']:7.3f} "
-                     f"{s['real_time_factor']:11.1f} {s['us_per_step']:8.1f}")
+                     f"{s['real_time_factor']:11.1f} {s['us_per_step']:8.1f}"
+                     + ("" if s["status"] == "ok" else f"  {s['status'].upper()}: {s['reason']}"))
     c = b["components"]
     lines.append("components: pin.aba " + ", ".join(f"{k} {v:.2f} us" for k, v in c["pin_aba_us_by_robot"].items())
                  + f"; L1 step {c['l1_controller_step_us']:.1f} us; plant period (2 sub-steps, paper arm) "
@@ -136,4 +141,6 @@ def format_bench(b: dict) -> str:
         for k, r in a["metrics"].items():
             lines.append(f"    {k:22s} {r['default']:.6g} vs {r['quarter_step']:.6g}: "
                          f"{r['relative_difference'] * 100:.3f} %{'' if r['within_target'] else '  <-- over'}")
+        for k, p in a["paper"].items():
+            lines.append(f"    {k:22s} {p['ours']:.6g} (paper {p['paper']:g})")
     return "\n".join(lines)

@@ -1,12 +1,18 @@
-"""Experiments composed of runs: the critical delay of a scenario."""
+"""Experiments composed of runs: a named scenario's run, and the critical delay by bisection."""
 
 from __future__ import annotations
 
 import dataclasses
 
+from app.config import Scenario, load_scenario
+from app.sim import RunResult, make_simulation
+
 from .metrics import CriticalDelay, critical_delay
-from .scenario import Scenario
-from .sim import make_simulation
+
+
+def run_named(name: str, overrides: list[str] | tuple[str, ...] = ()) -> RunResult:
+    """The run of a built-in scenario (or YAML path) with ``--set``-style overrides."""
+    return make_simulation(load_scenario(name, list(overrides))).run()
 
 
 def with_delay(scenario: Scenario, seconds: float, horizon: float | None = None) -> Scenario:
@@ -22,6 +28,6 @@ def find_critical_delay(scenario: Scenario, horizon: float | None = None, resolu
     resolution = max(resolution, scenario.sim.dt)  # the delay line counts whole control periods
 
     def bounded(d: float) -> bool:
-        return make_simulation(with_delay(scenario, d, horizon)).run().status == "ok"
+        return make_simulation(with_delay(scenario, d, horizon)).run(record=False).status == "ok"
 
     return critical_delay(bounded, 0.0, high, resolution)

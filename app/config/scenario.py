@@ -1,0 +1,111 @@
+"""Scenario: a frozen dataclass of sections, loaded from YAML with ``yaml.safe_load``, strictly.
+
+An unknown key, a missing required key or a value of the wrong kind is a ``ScenarioError``
+naming the file (or ``--set``) and the dotted key (the mechanics are in ``strict_yaml``).
+``--set a.b=value`` overrides are applied to the raw mapping before validation, so they are
+checked exactly like the file.
+"""
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from app.errors import ScenarioError, UnknownScenario, quoted
+from robots import robot_names
+
+from .sections import (BaseMotionSpec, CommandSpec, ControllerSpec, DelaySpec, InitialState, InteractionSpec,
+                       NoiseSpec, ReferenceSpec, SimSpec, SwitchingSpec, WristSpec)
+from .strict_yaml import Invalid as _Invalid
+from .strict_yaml import apply_overrides, build
+from .strict_yaml import finite as _finite
+
+SCENARIO_DIR = Path(__file__).with_name("scenarios")
+SEED_MAX = 2**64 - 1  # numpy's SeedSequence takes any integer >= 0; the project promises this range
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    duration: float  # [s]
+    reference: ReferenceSpec
+    description: str = ""
+    robot: str = "paper-arm"
+    seed: int = 0
+    initial: InitialState = field(default_factory=InitialState)
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    delay: DelaySpec = field(default_factory=DelaySpec)
+    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    base_motion: BaseMotionSpec = field(default_factory=BaseMotionSpec)
+    interaction: InteractionSpec = field(default_factory=InteractionSpec)
+    command: CommandSpec = field(default_factory=CommandSpec)
+    switching: SwitchingSpec = field(default_factory=SwitchingSpec)
+    wrist: WristSpec = field(default_factory=WristSpec)
+    sim: SimSpec = field(default_factory=SimSpec)
+
+    def __post_init__(self):
+        _finite("duration", self.duration, minimum=0.0, strict=True)
+        known = robot_names()
+        if self.robot not in known:
+            raise _Invalid("robot", f"unknown robot {self.robot!r}; the catalog has: {', '.join(known)}")
+        if not 0 <= self.seed <= SEED_MAX:
+            raise _Invalid("seed", f"expected an integer in [0, 2**64 - 1], got {quoted(self.seed)}")
+        if int(round(self.duration / self.sim.dt)) < 1:
+            raise _Invalid("duration", f"expected at least one control period (dt = {self.sim.dt:g} s), "
+                                       f"got {self.duration!r} s")
+        if self.delay.seconds > self.duration:
+            raise _Invalid("delay.seconds", f"expected a delay no longer than the run ({self.duration:g} s), "
+                                            f"got {self.delay.seconds!r} s")
+
+    def replace(self, **sections) -> "Scenario":
+        return dataclasses.replace(self, **sections)
+
+
+def builtin_names() -> list[str]:
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+
+
+def scenario_source(name_or_path: str) -> Path:
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        if not path.is_file():
+            raise UnknownScenario(name_or_path, builtin_names())
+        return path
+    candidate = SCENARIO_DIR / f"{name_or_path}.yaml"
+    if not candidate.is_file():
+        raise UnknownScenario(name_or_path, builtin_names())
+    return candidate
+
+
+def read_raw(path: Path) -> dict:
+    try:
+        with open(path, encoding="utf-8") as f:
+            raw = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(str(path), "<file>", f"not valid YAML: {exc}".splitlines()[0]) from None
+    if not isinstance(raw, dict):
+        raise ScenarioError(str(path), "<top>", "expected a mapping of keys")
+    return raw
+
+
+def scenario_from_dict(raw: dict, source: str, overrides: list[str] | None = None) -> Scenario:
+    data = raw
+    if overrides:
+        data = apply_overrides(raw, overrides)
+        try:
+            build(Scenario, data)
+        except _Invalid as exc:
+            in_override = any(t.split("=", 1)[0].strip() == exc.key or exc.key.startswith(t.split("=", 1)[0].strip())
+                              for t in overrides)
+            raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
+    try:
+        return build(Scenario, data)
+    except _Invalid as exc:
+        raise ScenarioError(source, exc.key, exc.message) from None
+
+
+def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:
+    """A built-in scenario by name, or a YAML file; overrides are 'dotted.key=value' strings."""
+    path = scenario_source(name_or_path)
+    return scenario_from_dict(read_raw(path), str(path), overrides)
