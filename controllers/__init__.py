@@ -2,8 +2,11 @@
 
 from .errors import ControllerError, InvalidParameter
 from .filters import FilteredDerivative, FirstOrderLowPass, SecondOrderLowPass, zoh_discretize
-from .l1 import (CONTROLLER_TYPES, REGRESSORS, JointController, L1Config, L1Controller, PDController,
-                 ReferenceSystemController, make_controller)
+from .l1_config import CONTROLLER_TYPES, REGRESSORS, L1Config
+from .interface import ControlInput, JointController
+from .l1_sampled import L1Controller, L1State
+from .baselines import PDController, ReferenceSystemController
+from .factory import make_controller
 from .projection import projection
 from .references import ConstantReference, SinusoidReference
 from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
@@ -11,8 +14,8 @@ from .switching import FOLLOW, STATIC, Supervisor, Switch
 
 __all__ = [
     "FOLLOW", "STATIC", "ReferenceGenerator", "damped_pseudoinverse", "Supervisor", "Switch", "WristEstimator",
-    "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControllerError", "FilteredDerivative",
-    "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "PDController",
+    "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControlInput", "ControllerError", "FilteredDerivative",
+    "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "SinusoidReference", "make_controller", "projection",
     "zoh_discretize",
 ]

@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from controllers import (InvalidParameter, L1Config, L1Controller, SecondOrderLowPass, make_controller,
-                         projection)
+from controllers import (CONTROLLER_TYPES, ControlInput, InvalidParameter, L1Config, L1Controller, L1State,
+                         SecondOrderLowPass, make_controller, projection)
+from controllers.l1_law import adaptation_rates, estimate, filter_rate, predictor_rate
 
 
 def test_projection_is_identity_inside():
@@ -50,22 +51,31 @@ def test_filter_step_response_matches_closed_form():
         assert y == pytest.approx(exact, abs=1e-12)
 
 
-def _continuous_reference(cfg, r, u, theta, sigma, r_hat, rho, dt, n=20000):
-    """RK4 of the predictor [12] and adaptation [13–14] with r, u, ρ held (oracle)."""
-    k = cfg.predictor_gain
-    gp = cfg.gamma * cfg.p
-
-    def f(x):
-        rh, th, sg = x
-        rt = rh - r
-        return np.array([cfg.a_m * rh + u - (th * rho + sg) - k * rt, gp * rt * rho, gp * rt])
-
-    x = np.array([r_hat, theta, sigma], dtype=float)
-    h = dt / n
-    for _ in range(n):
-        k1 = f(x); k2 = f(x + 0.5 * h * k1); k3 = f(x + 0.5 * h * k2); k4 = f(x + h * k3)
+def _rk4(rates, x, duration, h):
+    """x after ``duration`` of RK4 steps of size h on dx/dt = rates(x)."""
+    for _ in range(round(duration / h)):
+        k1 = rates(x); k2 = rates(x + 0.5 * h * k1); k3 = rates(x + 0.5 * h * k2); k4 = rates(x + h * k3)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return x
+
+
+def _integrate_law(cfg, r, u, r_hat, theta, sigma, rho, dt, h):
+    """(r̂, θ̂, σ̂) after dt of the predictor [12] and adaptation [13–14] of l1_law, r, u, ρ held (oracle)."""
+    k_sp, p = cfg.predictor_gain, cfg.p
+
+    def rates(x):
+        rh, th, sg = x
+        rt = rh - r
+        d_th, d_sg = adaptation_rates(th, sg, rt, rho, gamma=cfg.gamma, p=p, theta_bound=cfg.theta_bound,
+                                      sigma_bound=cfg.sigma_bound, epsilon=cfg.projection_epsilon)
+        return np.array([predictor_rate(rh, rt, estimate(th, sg, rho), u, cfg.a_m, k_sp), d_th, d_sg])
+
+    return _rk4(rates, np.array([r_hat, theta, sigma], dtype=float), dt, h)
+
+
+def _state(r_hat, theta, sigma, u, u_dot=0.0, rho=0.0):
+    """An L1State of one joint."""
+    return L1State(np.array([r_hat]), np.array([theta]), np.array([sigma]), np.array([u]), np.array([u_dot]), rho)
 
 
 @pytest.mark.parametrize("rho_r", [0.1, 1.0, 12.0])
@@ -73,13 +83,72 @@ def test_predictor_and_adaptation_are_exact_over_a_sample(rho_r):
     """One controller sample equals a fine RK4 integration of eqs. 12–14 with the inputs held."""
     cfg = L1Config(regressor="instantaneous")
     ctrl = L1Controller(cfg, 1, 0.001)
-    ctrl.reset(np.array([0.0]))
-    ctrl._S[:, 0] = [0.3, 0.2, -0.4, 0.7, 0.0]  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
-    r = np.array([rho_r])
-    u = ctrl.step(r)
-    expected = _continuous_reference(cfg, rho_r, 0.7, 0.2, -0.4, 0.3, abs(rho_r), 0.001)
+    ctrl.state = _state(0.3, 0.2, -0.4, 0.7)  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
+    u = ctrl.step(ControlInput(np.array([rho_r])))
+    expected = _integrate_law(cfg, rho_r, 0.7, 0.3, 0.2, -0.4, abs(rho_r), 0.001, 0.001 / 20000)
     assert u[0] == pytest.approx(0.7)
     np.testing.assert_allclose([ctrl.r_hat[0], ctrl.theta_hat[0], ctrl.sigma_hat[0]], expected, rtol=1e-7, atol=1e-9)
+
+
+def test_filter_sample_matches_fine_integration_of_filter_rate():
+    """C(s)'s sample in the stepper equals RK4 of l1_law.filter_rate with the new η̂ held over the sample."""
+    cfg = L1Config(regressor="instantaneous")
+    ctrl = L1Controller(cfg, 1, 0.001)
+    ctrl.state = _state(0.3, 0.2, -0.4, 0.7, u_dot=-2.0)
+    ctrl.step(ControlInput(np.array([1.0])))
+    eta_new = ctrl.eta_hat
+
+    def rates(x):
+        return np.array(filter_rate(x[0], x[1], eta_new, cfg.omega_c, cfg.zeta))
+
+    expected = _rk4(rates, np.array([[0.7], [-2.0]]), 0.001, 1e-6)
+    np.testing.assert_allclose([ctrl.state.u[0], ctrl.state.u_dot[0]], expected[:, 0], rtol=1e-9, atol=1e-12)
+
+
+def test_projection_bound_binding_step_matches_fine_integration():
+    """Where the projection binds (θ̂ in its boundary layer, pushed outward), 5 samples match RK4 of l1_law.
+
+    Joint 0 starts at θ̂ = 0.97 inside the boundary layer (b / √(1 + ε) = 0.9535 < |θ̂| < b = 1),
+    joint 1 at the bound θ̂ = b, both pushed outward (r̃ ρ > 0). The oracle integrates eqs. 12–14
+    with 1 µs RK4 steps, with r, ρ and the u the controller returned held over each sample, as the
+    sampled scheme holds them. The scheme holds the projection's scale π = Proj(θ̂, y) / y at its
+    start-of-sample value, where the law lets it fall with θ̂; the sample's increment of θ̂ is then
+    off by at most |Δπ| · |Δθ̂| / π_end (Δ over the sample, along the oracle). The tolerance is
+    twice the sum of that over the samples (its first-order error; RK4's is ~1e-12 here), and the
+    unprojected law must end more than 10 tolerances away, so the test tells the bound apart.
+    """
+    b, eps, dt, samples = 1.0, 0.1, 0.001, 5
+    cfg = L1Config(theta_bound=b, projection_epsilon=eps, regressor="instantaneous")
+    free = cfg.replace(theta_bound=1000.0)
+    ctrl = L1Controller(cfg, 2, dt)
+    r = np.array([1.0, 1.0])  # held: ρ = 1
+    ctrl.state = L1State(r_hat=r + 1.5e-4, theta_hat=np.array([0.97, b]), sigma_hat=np.zeros(2),
+                         u=np.array([6.3, 6.3]), u_dot=np.zeros(2))  # u > η̂ − a_m r: r̃ stays > 0
+
+    def pi(theta):
+        return projection(theta, np.ones_like(theta), b, eps)  # π for y θ > 0
+
+    x = np.array([ctrl.r_hat, ctrl.theta_hat, ctrl.sigma_hat])
+    x_free = x.copy()
+    tol = 0.0
+    for _ in range(samples):
+        theta0 = ctrl.theta_hat.copy()
+        u = ctrl.step(ControlInput(r))
+        rho = ctrl.rho
+        # the bound is active at this sample: y = r̃ ρ points outward and π < 1 on both joints
+        assert np.all(ctrl.r_tilde * rho * theta0 > 0.0) and np.all(pi(theta0) < 1.0)
+        x_next = _integrate_law(cfg, r, u, *x, rho, dt, 1e-6)
+        d_pi, d_theta = np.abs(pi(x_next[1]) - pi(x[1])), np.abs(x_next[1] - x[1])
+        tol += float(np.max(d_pi * d_theta / np.maximum(pi(x_next[1]), 1e-3)))
+        x = x_next
+        x_free = _integrate_law(free, r, u, *x_free, rho, dt, 1e-6)
+    tol = 2.0 * tol + 1e-10
+    got = np.array([ctrl.r_hat, ctrl.theta_hat, ctrl.sigma_hat])
+    assert np.all(np.abs(ctrl.theta_hat) <= b) and ctrl.theta_hat[1] == b  # at the bound it stays there
+    np.testing.assert_allclose(got[1], x[1], rtol=0, atol=tol)  # θ̂
+    np.testing.assert_allclose(got[2], x[2], rtol=0, atol=tol)  # σ̂: Δη̂ = ρ Δθ̂ + Δσ̂, ρ = 1
+    np.testing.assert_allclose(got[0], x[0], rtol=0, atol=tol)  # r̂: moves less than η̂ (by dt)
+    assert np.max(np.abs(x_free[1] - x[1])) > 10.0 * tol
 
 
 def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
@@ -87,17 +156,16 @@ def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
     rng = np.random.default_rng(5)
     for folded in (True, False):
         a = L1Controller(L1Config(), 3, 0.001)
-        a._S = rng.normal(size=(5, 3))
-        a._rho = 1.7
+        a.state = L1State(*rng.normal(size=(5, 3)), rho=1.7)
         b = L1Controller(L1Config(), 3, 0.001)
-        b._S = a._S.copy()
-        b._rho = 1.7
+        b.state = a.state
         r = rng.normal(size=3)
         w = None if folded else rng.normal(size=3)
-        a.step(r, predictor_u=w)
-        b._rho = max(b._rho, float(np.abs(r).max()))
-        b._projected_step(r, b._S[0] - r, b._rho, b._S[3].copy() if folded else w)
-        np.testing.assert_allclose(a._S, b._S, rtol=1e-10, atol=1e-12)
+        a.step(ControlInput(r, predictor_u=w))
+        rho = max(1.7, float(np.abs(r).max()))
+        s = b.state
+        new = b._projected_step(s.stacked(), r, s.r_hat - r, rho, s.u if folded else w)
+        np.testing.assert_allclose(a.state.stacked(), new.stacked(), rtol=1e-10, atol=1e-12)
 
 
 def test_estimates_move_toward_a_constant_disturbance():
@@ -109,7 +177,7 @@ def test_estimates_move_toward_a_constant_disturbance():
     r = np.zeros(2)
     ctrl.reset(r)
     for _ in range(5000):
-        u = ctrl.step(r)
+        u = ctrl.step(ControlInput(r))
         # the design model, integrated exactly for u held
         phi = math.exp(cfg.a_m * dt)
         r = phi * r + (phi - 1) / cfg.a_m * (u - f)
@@ -121,7 +189,7 @@ def test_estimates_move_toward_a_constant_disturbance():
 def test_pd_has_no_adaptive_part():
     """The pd controller's u is zero whatever r is."""
     ctrl = make_controller("pd", L1Config(), 3, 0.001)
-    np.testing.assert_array_equal(ctrl.step(np.array([1.0, -2.0, 3.0])), np.zeros(3))
+    np.testing.assert_array_equal(ctrl.step(ControlInput(np.array([1.0, -2.0, 3.0]))), np.zeros(3))
 
 
 @pytest.mark.parametrize("field,value,message", [
@@ -147,10 +215,64 @@ def test_live_retuning_keeps_estimates_and_u_continuous():
     ctrl = L1Controller(L1Config(), 3, 0.001)
     r = np.array([0.2, -0.1, 0.05])
     for _ in range(300):
-        u_before = ctrl.step(r)
+        u_before = ctrl.step(ControlInput(r))
     theta = ctrl.theta_hat
     ctrl.set_config(ctrl.config.replace(gamma=1e6, omega_c=8.0))
     np.testing.assert_array_equal(ctrl.theta_hat, theta)
-    u_after = ctrl.step(r)
+    u_after = ctrl.step(ControlInput(r))
     assert np.max(np.abs(u_after - u_before)) < 0.05 * max(1e-9, np.max(np.abs(u_before)))
     assert ctrl.config.gamma == 1e6 and ctrl._filter.omega_c == 8.0
+
+
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+def test_returned_arrays_are_read_only(kind):
+    """Writing to what step or a property returned raises, and the controller's state is unchanged."""
+    ctrl = make_controller(kind, L1Config(), 3, 0.001)
+    r = np.array([0.2, -0.1, 0.05])
+    inp = ControlInput(r, f_true=np.array([1.0, 2.0, 3.0]))
+    for _ in range(3):
+        u = ctrl.step(inp)
+    names = ["u", "u_rate", "eta_hat", "r_tilde"] + (["r_hat", "theta_hat", "sigma_hat"] if kind == "l1" else [])
+    before = {name: getattr(ctrl, name).copy() for name in names}
+    for a in [u] + [getattr(ctrl, name) for name in names]:
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 123.0
+    for name in names:
+        np.testing.assert_array_equal(getattr(ctrl, name), before[name])
+    np.testing.assert_array_equal(ctrl.u, u)
+
+
+def test_l1_state_is_copied_and_read_only():
+    """L1State copies the arrays it is given and exposes them read-only."""
+    rows = np.arange(10.0).reshape(5, 2)
+    state = L1State(*rows)
+    rows[:] = -1.0
+    np.testing.assert_array_equal(state.stacked(), np.arange(10.0).reshape(5, 2))
+    with pytest.raises(ValueError, match="read-only"):
+        state.theta_hat[0] = 1.0
+    with pytest.raises(InvalidParameter, match="L1State.sigma_hat"):
+        L1State(np.zeros(2), np.zeros(2), np.zeros(3), np.zeros(2), np.zeros(2))
+
+
+def test_make_controller_builds_every_type():
+    """Every CONTROLLER_TYPES entry builds a controller of that kind; another name is refused."""
+    for kind in CONTROLLER_TYPES:
+        ctrl = make_controller(kind, L1Config(), 2, 0.001)
+        assert ctrl.kind == kind and ctrl.needs_true_f == (kind == "reference-system")
+    with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| pd \| reference-system, got 'pid'"):
+        make_controller("pid", L1Config(), 2, 0.001)
+
+
+def test_reference_system_needs_f_true():
+    """The reference system refuses a ControlInput without f_true, naming the field."""
+    ctrl = make_controller("reference-system", L1Config(), 2, 0.001)
+    with pytest.raises(InvalidParameter, match=r"^ControlInput.f_true: expected the true f"):
+        ctrl.step(ControlInput(np.zeros(2)))
+
+
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+def test_step_rejects_r_of_the_wrong_shape(kind):
+    """step checks that r has one entry per joint."""
+    ctrl = make_controller(kind, L1Config(), 2, 0.001)
+    with pytest.raises(InvalidParameter, match=r"ControlInput.r: expected an array of shape \(2,\)"):
+        ctrl.step(ControlInput(np.zeros(3), f_true=np.zeros(2)))

@@ -17,7 +17,7 @@ import pinocchio as pin
 from app.analysis.summary import summarize
 from app.config import for_robot, load_scenario
 from app.sim import make_simulation
-from controllers import L1Config, L1Controller
+from controllers import ControlInput, L1Config, L1Controller
 from robots import Plant, load_robot
 
 from .paper_numbers import PAPER
@@ -95,10 +95,10 @@ def _component_times() -> dict:
     robot = load_robot("paper-arm")
     tau = np.zeros(3)
     ctrl = L1Controller(L1Config(), 3, 0.001)
-    r = np.array([0.1, -0.2, 0.05])
+    inp = ControlInput(np.array([0.1, -0.2, 0.05]))
     t0 = time.perf_counter()
     for _ in range(n):
-        ctrl.step(r)
+        ctrl.step(inp)
     c = (time.perf_counter() - t0) / n
     plant = Plant(robot, [0.3, 0.4, 0.5])
     plant.set_servo(5.0, 5.0)

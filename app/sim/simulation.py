@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from app.config import Scenario
-from controllers import make_controller
+from controllers import ControlInput, make_controller
 from robots import Kinematics, Plant, Robot, load_robot
 
 from .build import base_acceleration, initial_q, resolve_joint_spec
@@ -185,14 +185,14 @@ class Simulation:
         if task.take_reinit():  # a switch to static positioning restarts the predictor at r
             self.controller.reinit_predictor(r)
         f_true = None
-        if self.controller.kind == "reference-system":
+        if self.controller.needs_true_f:
             f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v)
         total_through_delay = self._total_through_delay
         delayed = self.delay_line.steps > 0
         predictor_u = None
         if sc.delay.in_predictor and delayed and not total_through_delay:
             predictor_u = self.delay_line.peek()[: self.robot.nv]  # the u the plant receives this period
-        u = self.controller.step(r, f_true=f_true, predictor_u=predictor_u)
+        u = self.controller.step(ControlInput(r, f_true=f_true, predictor_u=predictor_u))
         u_total = self.controller.total_torque(u, r)
         tau_ext = task.external_torque()
         if tau_ext is not None:

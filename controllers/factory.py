@@ -1,0 +1,18 @@
+"""Controllers by type name (the scenario's ``controller.type``)."""
+
+from __future__ import annotations
+
+from .baselines import PDController, ReferenceSystemController
+from .errors import InvalidParameter
+from .interface import JointController
+from .l1_config import CONTROLLER_TYPES, L1Config
+from .l1_sampled import L1Controller
+
+_CLASSES = {"l1": L1Controller, "pd": PDController, "reference-system": ReferenceSystemController}
+
+
+def make_controller(kind: str, config: L1Config, n: int, dt: float) -> JointController:
+    """Controller by type name: l1 | pd | reference-system."""
+    if kind not in _CLASSES:
+        raise InvalidParameter("controller.type", kind, " | ".join(CONTROLLER_TYPES))
+    return _CLASSES[kind](config, n, dt)
