@@ -29,7 +29,7 @@ class ScenarioError(AppError):
         self.source = source
         self.key = key
         self.message = message
-        super().__init__(f"{source}: key {key!r}: {message}")
+        super().__init__(f"{source}: key {quoted(key)}: {message}")
 
 
 class UnknownScenario(AppError):

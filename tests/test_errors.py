@@ -11,11 +11,13 @@ from pathlib import Path
 import pytest
 
 from app.cli import main
+from app.config import safe_yaml
 from app.errors import AppError
 
 ROOT = Path(__file__).resolve().parents[1]
-#: raised inside argparse type functions; argparse turns them into ``_Parser.error`` → UsageError
-CONVERTED = {argparse.ArgumentTypeError}
+#: raised and converted inside the app: argparse turns ArgumentTypeError into ``_Parser.error`` →
+#: UsageError; ``parse_yaml`` turns its loader's refusals into ScenarioError
+CONVERTED = {argparse.ArgumentTypeError, safe_yaml._Refused}
 
 
 def _raised_classes():

@@ -10,11 +10,10 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from app.errors import ScenarioError, UnknownScenario, quoted
 from robots import robot_names
 
+from .safe_yaml import read_yaml_file
 from .sections import (BaseMotionSpec, CommandSpec, ControllerSpec, DelaySpec, InitialState, InteractionSpec,
                        NoiseSpec, ReferenceSpec, SimSpec, SwitchingSpec, WristSpec)
 from .strict_yaml import Invalid as _Invalid
@@ -48,15 +47,15 @@ class Scenario:
         _finite("duration", self.duration, minimum=0.0, strict=True)
         known = robot_names()
         if self.robot not in known:
-            raise _Invalid("robot", f"unknown robot {self.robot!r}; the catalog has: {', '.join(known)}")
+            raise _Invalid("robot", f"unknown robot {quoted(self.robot)}; the catalog has: {', '.join(known)}")
         if not 0 <= self.seed <= SEED_MAX:
             raise _Invalid("seed", f"expected an integer in [0, 2**64 - 1], got {quoted(self.seed)}")
         if int(round(self.duration / self.sim.dt)) < 1:
             raise _Invalid("duration", f"expected at least one control period (dt = {self.sim.dt:g} s), "
-                                       f"got {self.duration!r} s")
+                                       f"got {quoted(self.duration)} s")
         if self.delay.seconds > self.duration:
             raise _Invalid("delay.seconds", f"expected a delay no longer than the run ({self.duration:g} s), "
-                                            f"got {self.delay.seconds!r} s")
+                                            f"got {quoted(self.delay.seconds)} s")
 
     def replace(self, **sections) -> "Scenario":
         return dataclasses.replace(self, **sections)
@@ -79,11 +78,7 @@ def scenario_source(name_or_path: str) -> Path:
 
 
 def read_raw(path: Path) -> dict:
-    try:
-        with open(path, encoding="utf-8") as f:
-            raw = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(str(path), "<file>", f"not valid YAML: {exc}".splitlines()[0]) from None
+    raw = read_yaml_file(path)
     if not isinstance(raw, dict):
         raise ScenarioError(str(path), "<top>", "expected a mapping of keys")
     return raw

@@ -9,6 +9,7 @@ import dataclasses
 import typing
 from dataclasses import dataclass
 
+from app.errors import quoted
 from controllers import CONTROLLER_TYPES, REGRESSORS, L1Config
 
 from .strict_yaml import Invalid as _Invalid
@@ -143,7 +144,7 @@ class SwitchingSpec:
         _finite("switching.v_cr", self.v_cr, minimum=0.0)
         _finite("switching.hysteresis", self.hysteresis, minimum=0.0)
         if self.hysteresis >= 1.0:
-            raise _Invalid("switching.hysteresis", f"expected a fraction in [0, 1), got {self.hysteresis!r}")
+            raise _Invalid("switching.hysteresis", f"expected a fraction in [0, 1), got {quoted(self.hysteresis)}")
         _finite("switching.min_dwell", self.min_dwell, minimum=0.0)
 
 
@@ -160,11 +161,11 @@ class WristSpec:
         _choice("wrist.path", self.path, ("eq37", "fixed"))
         _joint_spec("wrist.position", self.position, ("ee",))
         if isinstance(self.position, list) and len(self.position) != 3:
-            raise _Invalid("wrist.position", f"expected 3 coordinates [m], got {self.position!r}")
+            raise _Invalid("wrist.position", f"expected 3 coordinates [m], got {quoted(self.position)}")
         _finite("wrist.move_from", self.move_from, minimum=0.0)
         _finite("wrist.move_until", self.move_until, minimum=0.0)
         if self.move_until < self.move_from:
-            raise _Invalid("wrist.move_until", f"expected >= wrist.move_from ({self.move_from:g}), got {self.move_until!r}")
+            raise _Invalid("wrist.move_until", f"expected >= wrist.move_from ({self.move_from:g}), got {quoted(self.move_until)}")
 
 
 @dataclass(frozen=True)
@@ -176,7 +177,7 @@ class SimSpec:
     def __post_init__(self):
         _finite("sim.dt", self.dt, minimum=0.0, strict=True)
         if self.dt > 0.01:
-            raise _Invalid("sim.dt", f"expected a control period <= 0.01 s, got {self.dt!r}")
+            raise _Invalid("sim.dt", f"expected a control period <= 0.01 s, got {quoted(self.dt)}")
         if not 1 <= self.substeps <= 1000:
-            raise _Invalid("sim.substeps", f"expected an integer in 1..1000, got {self.substeps!r}")
+            raise _Invalid("sim.substeps", f"expected an integer in 1..1000, got {quoted(self.substeps)}")
         _finite("sim.divergence_bound", self.divergence_bound, minimum=0.0, strict=True)

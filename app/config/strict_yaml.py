@@ -10,9 +10,9 @@ import math
 import types
 import typing
 
-import yaml
+from app.errors import AppError, ScenarioError, quoted
 
-from app.errors import AppError, ScenarioError
+from .safe_yaml import parse_yaml
 
 JointSpec = typing.Union[str, list]  # a keyword ("zero", "home", ...) or a list of numbers
 
@@ -22,29 +22,29 @@ class Invalid(AppError):
 
     def __init__(self, key: str, message: str):
         self.key, self.message = key, message
-        super().__init__(f"key {key!r}: {message}")
+        super().__init__(f"key {quoted(key)}: {message}")
 
 
 # -- validation helpers (raise Invalid; the loader adds the source) -----------------------------
 def finite(key, value, minimum=None, strict=False):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise Invalid(key, f"expected a finite number, got {value!r}")
+        raise Invalid(key, f"expected a finite number, got {quoted(value)}")
     if minimum is not None and (value <= minimum if strict else value < minimum):
-        raise Invalid(key, f"expected a number {'>' if strict else '>='} {minimum:g}, got {value!r}")
+        raise Invalid(key, f"expected a number {'>' if strict else '>='} {minimum:g}, got {quoted(value)}")
 
 
 def choice(key, value, allowed):
     if value not in allowed:
-        raise Invalid(key, f"expected one of {' | '.join(allowed)}, got {value!r}")
+        raise Invalid(key, f"expected one of {' | '.join(allowed)}, got {quoted(value)}")
 
 
 def joint_spec(key, value, words):
     if isinstance(value, str):
         if value not in words:
-            raise Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {value!r}")
+            raise Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {quoted(value)}")
         return
     if not isinstance(value, list) or not value:
-        raise Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {value!r}")
+        raise Invalid(key, f"expected {' | '.join(words)} or a list of numbers, got {quoted(value)}")
     for x in value:
         finite(key, x)
 
@@ -59,19 +59,19 @@ def _coerce(key: str, tp, value):
             except ValueError:
                 pass
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise Invalid(key, f"expected a number, got {value!r}")
+            raise Invalid(key, f"expected a number, got {quoted(value)}")
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not (isinstance(value, int) or (isinstance(value, float) and value.is_integer())):
-            raise Invalid(key, f"expected an integer, got {value!r}")
+            raise Invalid(key, f"expected an integer, got {quoted(value)}")
         return int(value)
     if tp is bool:
         if not isinstance(value, bool):
-            raise Invalid(key, f"expected true or false, got {value!r}")
+            raise Invalid(key, f"expected true or false, got {quoted(value)}")
         return value
     if tp is str:
         if not isinstance(value, str):
-            raise Invalid(key, f"expected a string, got {value!r}")
+            raise Invalid(key, f"expected a string, got {quoted(value)}")
         return value
     if tp is JointSpec:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -94,7 +94,7 @@ def _coerce(key: str, tp, value):
 
 def build(cls, data, prefix: str = ""):
     if not isinstance(data, dict):
-        raise Invalid(prefix or "<top>", f"expected a mapping, got {data!r}")
+        raise Invalid(prefix or "<top>", f"expected a mapping, got {quoted(data)}")
     hints = typing.get_type_hints(cls)
     names = {f.name: f for f in dataclasses.fields(cls)}
     for key in data:
@@ -115,7 +115,7 @@ def build(cls, data, prefix: str = ""):
     except ValueError as exc:  # InvalidParameter from the controller config names its key
         key = getattr(exc, "name", prefix or "<top>")
         expected = getattr(exc, "expected", None)
-        message = f"expected {expected}, got {exc.value!r}" if expected else str(exc)
+        message = f"expected {expected}, got {quoted(exc.value)}" if expected else str(exc)
         raise Invalid(key, message) from None
 
 
@@ -128,9 +128,9 @@ def parse_override(text: str) -> tuple[str, object]:
     if not key:
         raise ScenarioError("--set", text, "expected KEY=VALUE")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else raw
-    except yaml.YAMLError:
-        value = raw
+        value = parse_yaml(raw, "--set") if raw.strip() else raw
+    except ScenarioError:
+        value = raw  # not YAML: the text itself (the key's type check says if that is wrong)
     return key, value
 
 
@@ -146,7 +146,7 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
                 child = {}
                 node[part] = child
             if not isinstance(child, dict):
-                raise ScenarioError("--set", key, f"{part!r} is not a section")
+                raise ScenarioError("--set", key, f"{quoted(part)} is not a section")
             node = child
         node[parts[-1]] = value
     return out

@@ -13,16 +13,17 @@ def _disturbance_text(ctx: dict) -> str:
     base = ctx["sin"]["max_rms_error"]
     parts = []
     for label, ours, paper in (("base motion", ctx["rms_bm"], PAPER.base_motion_rms_rad),
-                               ("velocity noise", ctx["rms_vn"], PAPER.velocity_noise_rms_rad)):
+                               ("velocity noise (seed 0)", ctx["rms_vn"], PAPER.velocity_noise_rms_rad)):
         change = (ours - base) / base * 100.0
         paper_change = (paper - PAPER.sinusoid_rms_rad) / PAPER.sinusoid_rms_rad * 100.0
-        parts.append(f"{label} {'lowers' if change < 0 else 'raises'} it by {abs(change):.1f} % here "
-                     f"({base:.4f} → {ours:.4f}) while in the paper it {'lowers' if paper_change < 0 else 'raises'} "
-                     f"it by {abs(paper_change):.1f} %")
-    return ("- **Base motion and velocity noise**: " + "; ".join(parts) + ". Both are small next to the"
-            " sinusoid's gap; on this model the disturbances do not add to the tracking error (the base"
-            " motion's and the noise's effect is within what the adaptation absorbs), so we do not claim"
-            " the paper's trend.")
+        parts.append(f"{label} {'lowers' if change < 0 else 'raises'} the max RMS error by {abs(change):.1f} % here "
+                     f"({base:.4f} → {ours:.4f}), while in the paper it {'lowers' if paper_change < 0 else 'raises'}"
+                     f" it by {abs(paper_change):.1f} %")
+    yaw0 = ctx["sin"]["rms_error"][-1]
+    yaw = ", ".join(f"{label} {joints[-1]:.4f}" for label, joints in ctx["rms_joints"].items())
+    return ("- **Base motion and velocity noise**: " + "; ".join(parts) + ". The changes are small next to the"
+            " sinusoid's gap, and the noise's sign depends on the seed (docs/measurements.md#disturbances);"
+            f" the last joint's RMS error, small in absolute terms, goes from {yaw0:.4f} to: {yaw}.")
 
 
 def render(rows: list[Row], figures: list[str], started, ctx: dict) -> str:

@@ -18,7 +18,7 @@ from .paper_numbers import PAPER
 from .report_table import Row, fmt, ms
 
 #: the critical delay is reported at the last horizon, where it has settled (docs/measurements.md)
-CRITICAL_DELAY_HORIZONS_S = (20.0, 30.0, 60.0)
+CRITICAL_DELAY_HORIZONS_S = (20.0, 30.0, 45.0, 60.0)
 
 
 def u_ripple(result: RunResult, window: float = 0.5, after: float = 2.0) -> float:
@@ -125,10 +125,12 @@ def critical_delay_rows(rows: list[Row], ctx: dict, progress: Callable[[str], No
 def disturbance_rows(out_dir: Path, rows: list[Row], figures: list[str], ctx: dict) -> None:
     bm = run_named("base-motion")
     vn = run_named("velocity-noise")
-    rms_bm, rms_vn = summarize(bm)["max_rms_error"], summarize(vn)["max_rms_error"]
+    s_bm, s_vn = summarize(bm), summarize(vn)
+    rms_bm, rms_vn = s_bm["max_rms_error"], s_vn["max_rms_error"]
     rows.append(Row("base motion (eq. 30)", "max RMS error [rad]", fmt(rms_bm), f"{PAPER.base_motion_rms_rad:g}"))
     rows.append(Row("velocity noise ±0.1 rad/s, 0.01 s hold", "max RMS error [rad]", fmt(rms_vn),
                     f"{PAPER.velocity_noise_rms_rad:g}"))
     figures.append(plot_tracking(bm, out_dir / "fig6_base_motion.png", "Fig. 6 — sinusoid with base motion").name)
     figures.append(plot_tracking(vn, out_dir / "fig7_velocity_noise.png", "Fig. 7 — sinusoid with velocity noise").name)
-    ctx.update(rms_bm=rms_bm, rms_vn=rms_vn)
+    ctx.update(rms_bm=rms_bm, rms_vn=rms_vn, rms_joints={"base motion": s_bm["rms_error"],
+                                                        "velocity noise": s_vn["rms_error"]})

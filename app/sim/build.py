@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from app.config import Scenario
-from app.errors import ScenarioError
+from app.errors import ScenarioError, quoted
 from controllers import ConstantReference, SinusoidReference
 from robots import Robot, RobotError
 
@@ -49,7 +49,7 @@ def tracking_reference(scenario: Scenario, robot: Robot, q0: np.ndarray):
     if ref.type == "sinusoid":
         return SinusoidReference(resolve_joint_spec(ref.offset, robot, "reference.offset"), ref.amplitude,
                                  ref.omega, resolve_joint_spec(ref.phase, robot, "reference.phase"))
-    raise ScenarioError("scenario", "reference.type", f"{ref.type!r} is not a trajectory-tracking reference")
+    raise ScenarioError("scenario", "reference.type", f"{quoted(ref.type)} is not a trajectory-tracking reference")
 
 
 def initial_q(scenario: Scenario, robot: Robot) -> np.ndarray:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.errors import AppError
+from app.errors import AppError, quoted
 
 
 class DelayLine:
@@ -18,7 +18,7 @@ class DelayLine:
     def __init__(self, steps: int, width: int, capacity: int | None = None):
         steps = int(steps)
         if steps < 0:
-            raise AppError(f"delay steps: expected >= 0, got {steps!r}")
+            raise AppError(f"delay steps: expected >= 0, got {quoted(steps)}")
         self.steps = steps
         self.width = int(width)
         self.capacity = max(steps, int(capacity or 0))
