@@ -108,12 +108,13 @@ class Robot:
             raise DimensionError(f"{self.name}: {what}", self.nv, arr.size)
         return arr
 
-    # The one place that converts between the public and Pinocchio joint orders.
+    # The one place that converts between the public and Pinocchio joint orders. The joint axis is
+    # the last one, so a (nv,) vector and a (B, nv) batch of them convert alike (always a copy).
     def to_pin(self, x_public: np.ndarray) -> np.ndarray:
-        return np.array(x_public, dtype=float) if self._identity else np.asarray(x_public, dtype=float)[self._inverse]
+        return np.array(x_public, dtype=float) if self._identity else np.asarray(x_public, dtype=float)[..., self._inverse]
 
     def to_public(self, x_pin: np.ndarray) -> np.ndarray:
-        return np.array(x_pin, dtype=float) if self._identity else np.asarray(x_pin, dtype=float)[self.pin_index]
+        return np.array(x_pin, dtype=float) if self._identity else np.asarray(x_pin, dtype=float)[..., self.pin_index]
 
     def matrix_to_public(self, m_pin: np.ndarray) -> np.ndarray:
         """Reorder a (..., nv) x (nv) matrix's joint columns (and rows when square in joints)."""

@@ -14,6 +14,9 @@ joint at the upright pose: |pole| ≈ D / I ≈ 1e4 rad/s), so the velocity is a
 implicitly in the damping: (M + h (D + B)) Δv = h (τ(q, v) − nle(q, v)). ABA solves
 (M + diag(armature)) exactly, so the step is one ``pin.aba`` call on a model copy whose armature
 is the robot's plus h (D + B); positions follow by the semi-implicit update q ← q + h v⁺.
+
+The equations live in ``BatchPlant`` (robots/batch_plant.py); a Plant is one run of it (B = 1,
+the per-run ``pin.aba`` path), with vectors instead of (1, nv) rows at its interface.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .errors import RobotError
+from .batch_plant import BatchPlant
 from .model import Robot
 
 
@@ -30,51 +33,50 @@ class Plant:
 
     def __init__(self, robot: Robot, q0=None, v0=None, gravity_world=None):
         self.robot = robot
-        self.model = pin.Model(robot.model)  # own copy: gravity and armature are set per step
-        self.data = self.model.createData()
-        self._armature0 = np.array(robot.model.armature, dtype=float)
-        self._friction_pin = robot.to_pin(robot.friction)
-        self._gravity0 = np.array(robot.model.gravity.linear if gravity_world is None else gravity_world, dtype=float)
-        self._tau_ext = np.zeros(robot.nv)
-        self._a_pin = np.zeros(robot.nv)
-        self.t = 0.0  # [s]
-        self.set_servo(0.0, 0.0)
-        self.reset(robot.home if q0 is None else q0, v0)
+        self.data = robot.model.createData()  # for forward_dynamics on the robot's own model
+        q0 = robot.check_vector(robot.home if q0 is None else q0, "q0")
+        v0 = None if v0 is None else robot.check_vector(v0, "v0")
+        self._batch = BatchPlant(robot, q0[None, :], None if v0 is None else v0[None, :],
+                                 gravity_world=gravity_world, method="loop")
 
     # -- state -------------------------------------------------------------------------------
     def reset(self, q0, v0=None, t: float = 0.0) -> None:
-        self._q = self.robot.to_pin(self.robot.check_vector(q0, "q0"))
-        self._v = self.robot.to_pin(np.zeros(self.robot.nv) if v0 is None else self.robot.check_vector(v0, "v0"))
-        self._a_pin = np.zeros(self.robot.nv)
-        self.t = float(t)
+        q0 = self.robot.check_vector(q0, "q0")
+        v0 = None if v0 is None else self.robot.check_vector(v0, "v0")
+        self._batch.reset(q0[None, :], None if v0 is None else v0[None, :], t)
+
+    @property
+    def t(self) -> float:
+        """Time [s] since the last reset."""
+        return float(self._batch.t[0])
 
     @property
     def q(self) -> np.ndarray:
         """Joint positions [rad], public order (a copy)."""
-        return self.robot.to_public(self._q)
+        return self._batch.q[0]
 
     @property
     def v(self) -> np.ndarray:
         """Joint velocities [rad/s], public order (a copy)."""
-        return self.robot.to_public(self._v)
+        return self._batch.v[0]
 
     @property
     def a(self) -> np.ndarray:
         """Joint accelerations [rad/s²] of the last sub-step, public order (a copy)."""
-        return self.robot.to_public(self._a_pin)
+        return self._batch.a[0]
 
     @property
     def q_pin(self) -> np.ndarray:
-        return self._q.copy()
+        return self._batch.q_pin[0]
 
     # -- inputs ------------------------------------------------------------------------------
     def set_base_acceleration(self, a_world_base: np.ndarray) -> None:
         """Acceleration of the (translating) base [m/s²]: the dynamics see g − a_base."""
-        self.model.gravity.linear = self._gravity0 - np.asarray(a_world_base, dtype=float)
+        self._batch.set_base_acceleration(a_world_base)
 
     def set_external_torque(self, tau_public: np.ndarray) -> None:
         """External joint torque [N m] (e.g. Jᵀ F of an interaction force), held until changed."""
-        self._tau_ext = self.robot.to_pin(tau_public)
+        self._batch.set_external_torque(tau_public)
 
     # -- dynamics ----------------------------------------------------------------------------
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
@@ -85,42 +87,11 @@ class Plant:
 
     def set_servo(self, stiffness=0.0, damping=0.0) -> None:
         """Continuous joint servo τ = … − K q − D q̇ (public order, or one number for all joints)."""
-        nv = self.robot.nv
-        K = self.robot.to_pin(np.broadcast_to(np.asarray(stiffness, dtype=float), (nv,)))
-        D = self.robot.to_pin(np.broadcast_to(np.asarray(damping, dtype=float), (nv,)))
-        if np.any(~np.isfinite(K)) or np.any(~np.isfinite(D)) or np.any(D < 0):
-            raise RobotError(f"plant servo: expected finite stiffness and damping >= 0, got {stiffness!r}, {damping!r}")
-        self._K = K
-        self._D = D + self._friction_pin
-        self._has_K = bool(np.any(K))
-        self._has_D = bool(np.any(self._D))
-        self._armature_key = None
+        self._batch.set_servo(stiffness, damping)
 
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1) -> None:
         """Advance by dt [s] in ``substeps`` equal sub-steps (public-order torques, see module doc)."""
-        if substeps < 1 or not dt > 0.0:
-            raise RobotError(f"plant step: expected dt > 0 and substeps >= 1, got dt={dt!r}, substeps={substeps!r}")
-        r = self.robot
-        h = dt / substeps
-        if h != self._armature_key:
-            self.model.armature = self._armature0 + h * self._D
-            self._armature_key = h
-        ff = r.to_pin(tau_ff)
-        ff += self._tau_ext
-        rate = None if tau_ff_rate is None else r.to_pin(tau_ff_rate) * h
-        model, data, q, v = self.model, self.data, self._q, self._v
-        K, D, has_K, has_D = self._K, self._D, self._has_K, self._has_D
-        for k in range(substeps):
-            tau = ff if rate is None else ff + (k + 0.5) * rate
-            if has_K:
-                tau = tau - K * q
-            if has_D:
-                tau = tau - D * v
-            a = pin.aba(model, data, q, v, tau)
-            v = v + h * a
-            q = q + h * v
-        self._q, self._v, self._a_pin = q, v, a
-        self.t += dt
+        self._batch.step(dt, tau_ff, tau_ff_rate, substeps)
 
     def is_finite(self) -> bool:
-        return bool(np.all(np.isfinite(self._q)) and np.all(np.isfinite(self._v)))
+        return bool(self._batch.is_finite()[0])

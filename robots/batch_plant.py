@@ -1,0 +1,306 @@
+"""BatchPlant: B independent runs of one robot model advanced in lockstep (the equations of ``Plant``).
+
+Each run b obeys exactly the plant of ``robots/plant.py`` (its module doc derives it):
+
+    τ_b(s) = τ_ff,b + s τ_ff_rate,b + τ_ext,b − K_b q_b − D_b q̇_b      (s ∈ [0, dt) into the call)
+    (M(q_b) + diag(armature + h (D_b + friction))) Δv_b = h (τ_b − nle(q_b, v_b; g − a_base,b))
+    v_b ← v_b + Δv_b,   q_b ← q_b + h v_b
+
+with per-run servo gains K, D (B, nv), base acceleration (B, 3) (g − a_base is the apparent
+gravity; runs without base motion keep g) and external torque (B, nv). ``Plant`` is this class
+with B = 1.
+
+The dynamics of one period are ``BatchABA`` (robots/batch_aba.py): the runs are partitioned into
+classes of identical (armature, gravity), each solved by a ``pin.aba`` loop or one
+``pin.abaInParallel`` call. ``method="auto"`` uses abaInParallel for classes of at least
+``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``measure`` on the 2-core development machine
+(µs per run per 1 ms period of 2 sub-steps, servo on, num_threads = 1, best of 5, machine shared):
+
+    B                     1      2      3      4      16     64     256
+    paper-arm  loop       16.8   11.9   9.6    7.4    4.2    3.4    3.2
+               parallel   19.6   11.0   7.4    5.8    2.6    1.7    1.5
+    panda      loop       17.7   12.9   10.7   9.0    6.6    6.0    5.7
+               parallel   19.5   12.0   9.4    7.5    4.4    3.7    3.5
+
+abaInParallel wins from B = 2 on (the loop pays Python's per-call overhead, ≈ 1 µs per ABA); at
+B = 1 the plain ``pin.aba`` wins and is what ``Plant`` needs anyway. The B = 1 figures include the
+per-period numpy work that larger batches share. With ``method="parallel"`` (and ``"auto"`` for
+B ≥ 2) results match single runs to rounding only (WORLD convention, see robots/batch_aba.py);
+``method="loop"`` is bit-for-bit ``Plant`` for every run.
+
+Runs can be frozen (``freeze``) or left out of one step (``step(..., active=mask)``): they are
+neither advanced nor passed to ABA, so a diverged run's NaNs never enter another run's arithmetic
+(ABA per column is independent anyway; tests/test_batch_plant.py checks both).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .batch_aba import METHODS, BatchABA
+from .errors import RobotError
+from .model import Robot
+
+
+class BatchPlantError(RobotError):
+    """A BatchPlant argument of the wrong shape, type or value; carries ``what``, ``expected``, ``got``."""
+
+    def __init__(self, what: str, expected: str, got):
+        self.what = what
+        self.expected = expected
+        self.got = got
+        text = repr(got)
+        if len(text) > 80:
+            text = text[:77] + "..."
+        super().__init__(f"batch plant {what}: expected {expected}, got {text}")
+
+
+def _shape_of(x) -> str:
+    return f"shape {np.shape(x)}"
+
+
+class BatchPlant:
+    """States (q, v) of B runs of one robot, (B, nv) arrays in Pinocchio order inside, public outside."""
+
+    def __init__(self, robot: Robot, q0, v0=None, num_threads: int = 1, *, gravity_world=None,
+                 method: str = "auto"):
+        if not isinstance(robot, Robot):
+            raise BatchPlantError("robot", "a robots.Robot", type(robot).__name__)
+        if isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)) or num_threads < 1:
+            raise BatchPlantError("num_threads", "an integer >= 1", num_threads)
+        if method not in METHODS:
+            raise BatchPlantError("method", f"one of {', '.join(METHODS)}", method)
+        self.robot = robot
+        q = self._rows(q0, "q0")
+        self.batch_size = q.shape[0]
+        nv = robot.nv
+        g = robot.model.gravity.linear if gravity_world is None else gravity_world
+        g = np.array(g, dtype=float).reshape(-1) if np.size(g) == 3 else None
+        if g is None or not np.all(np.isfinite(g)):
+            raise BatchPlantError("gravity_world", "3 finite numbers [m/s²]", gravity_world)
+        g.setflags(write=False)
+        self._gravity0 = g
+        self._aba = BatchABA(robot.model, int(num_threads), method)
+        self._armature0 = np.array(robot.model.armature, dtype=float)
+        self._friction_pin = robot.to_pin(robot.friction)
+        self._gravity = np.tile(g, (self.batch_size, 1))  # [m/s²] apparent gravity g − a_base per run
+        self._tau_ext = np.zeros((self.batch_size, nv))  # [N m] Pinocchio order
+        self._frozen = np.zeros(self.batch_size, dtype=bool)
+        self.set_servo(0.0, 0.0)
+        self.reset(q, v0)
+
+    @property
+    def num_threads(self) -> int:
+        return self._aba.num_threads
+
+    @property
+    def method(self) -> str:
+        return self._aba.method
+
+    # -- argument checks -----------------------------------------------------------------------
+    def _rows(self, x, what: str, batch: int | None = None) -> np.ndarray:
+        """x as a (B, nv) float array in public order: (B, nv) as given, or one (nv,) row for all runs."""
+        nv = self.robot.nv
+        try:
+            arr = np.array(x, dtype=float)
+        except (TypeError, ValueError):
+            raise BatchPlantError(what, f"a ({'B' if batch is None else batch}, {nv}) array of numbers", x) from None
+        if batch is None:
+            if arr.ndim != 2 or arr.shape[1] != nv or arr.shape[0] < 1:
+                raise BatchPlantError(what, f"a (B, {nv}) array with B >= 1", _shape_of(arr))
+            return arr
+        if arr.shape == (batch, nv):
+            return arr
+        if arr.shape == (nv,):
+            if batch == 1:
+                return arr.reshape(1, nv)  # np.array above made the copy
+            out = np.empty((batch, nv))
+            out[:] = arr
+            return out
+        if arr.shape == ():
+            return np.full((batch, nv), float(arr))
+        if arr.shape != (batch, nv):
+            raise BatchPlantError(what, f"shape ({batch}, {nv}) or ({nv},)", _shape_of(arr))
+        return arr
+
+    def _to_pin_rows(self, x, what: str) -> np.ndarray:
+        return self.robot.to_pin(self._rows(x, what, self.batch_size))
+
+    def _mask(self, runs, what: str) -> np.ndarray:
+        """A (B,) bool mask from a mask, one run index or an index array."""
+        B = self.batch_size
+        arr = np.asarray(runs)
+        if arr.dtype == bool:
+            if arr.shape != (B,):
+                raise BatchPlantError(what, f"a ({B},) bool mask or run indices", _shape_of(arr))
+            return arr.copy()
+        if arr.dtype.kind not in "iu" or arr.ndim > 1 or np.any(arr < -B) or np.any(arr >= B):
+            raise BatchPlantError(what, f"a ({B},) bool mask or run indices in [0, {B})", runs)
+        mask = np.zeros(B, dtype=bool)
+        mask[arr] = True
+        return mask
+
+    # -- state ---------------------------------------------------------------------------------
+    def reset(self, q0, v0=None, t: float = 0.0) -> None:
+        """New states for every run (public order, (B, nv) or one (nv,) row); unfreezes every run."""
+        B = self.batch_size
+        self._q = self._to_pin_rows(q0, "q0")
+        self._v = np.zeros_like(self._q) if v0 is None else self._to_pin_rows(v0, "v0")
+        self._a = np.zeros_like(self._q)
+        self._t = np.full(B, float(t))  # [s] per run: frozen runs keep their time
+        self._frozen[:] = False
+        self._any_frozen = False
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint positions [rad], (B, nv) public order (a copy)."""
+        return self.robot.to_public(self._q)
+
+    @property
+    def v(self) -> np.ndarray:
+        """Joint velocities [rad/s], (B, nv) public order (a copy)."""
+        return self.robot.to_public(self._v)
+
+    @property
+    def a(self) -> np.ndarray:
+        """Joint accelerations [rad/s²] of each run's last sub-step, (B, nv) public order (a copy)."""
+        return self.robot.to_public(self._a)
+
+    @property
+    def q_pin(self) -> np.ndarray:
+        """Joint positions [rad], (B, nv) Pinocchio order (a copy)."""
+        return self._q.copy()
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time [s] of each run, (B,) (a copy)."""
+        return self._t.copy()
+
+    @property
+    def frozen(self) -> np.ndarray:
+        """(B,) bool: runs that ``step`` no longer advances (a copy)."""
+        return self._frozen.copy()
+
+    def freeze(self, runs) -> None:
+        """Stop advancing the given runs (a (B,) bool mask, a run index or indices) until ``reset``."""
+        self._frozen |= self._mask(runs, "freeze runs")
+        self._any_frozen = bool(self._frozen.any())
+
+    def is_finite(self) -> np.ndarray:
+        """(B,) bool: the run's q and v are all finite."""
+        return np.isfinite(self._q).all(axis=1) & np.isfinite(self._v).all(axis=1)
+
+    # -- inputs --------------------------------------------------------------------------------
+    def set_servo(self, stiffness=0.0, damping=0.0) -> None:
+        """Continuous joint servo τ = … − K q − D q̇: one number, (nv,) or (B, nv), public order."""
+        K = self._to_pin_rows(stiffness, "servo stiffness")
+        D = self._to_pin_rows(damping, "servo damping")
+        if not (np.isfinite(K).all() and np.isfinite(D).all()) or (D < 0).any():
+            raise BatchPlantError("servo", "finite stiffness and damping >= 0", (stiffness, damping))
+        self._K = K
+        self._D = D + self._friction_pin
+        self._has_K = bool(np.any(K))
+        self._has_D = bool(np.any(self._D))
+        self._armature_h = None  # h of the cached per-run armature
+        self._armature = None
+        self._classes = None  # partition of all runs for (armature, gravity)
+
+    def set_base_acceleration(self, a_world_base) -> None:
+        """Acceleration of each (translating) base [m/s²], (3,) or (B, 3): the dynamics see g − a_base."""
+        B = self.batch_size
+        a = np.array(a_world_base, dtype=float)
+        if a.shape not in ((3,), (B, 3)) or not np.isfinite(a).all():
+            raise BatchPlantError("base acceleration", f"finite numbers [m/s²] of shape (3,) or ({B}, 3)",
+                                  _shape_of(a) if a.shape not in ((3,), (B, 3)) else a_world_base)
+        g = np.empty((B, 3))
+        g[:] = self._gravity0 - a
+        self._gravity = g
+        self._classes = None
+
+    def set_external_torque(self, tau_public) -> None:
+        """External joint torque [N m] per run ((nv,) or (B, nv), e.g. Jᵀ F), held until changed."""
+        self._tau_ext = self._to_pin_rows(tau_public, "external torque")
+
+    # -- dynamics ------------------------------------------------------------------------------
+    def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
+        """Advance the runs that are ``active`` (default: all) and not frozen by dt [s] in ``substeps``
+        equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc)."""
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1 \
+                or not dt > 0.0:
+            raise RobotError(f"plant step: expected dt > 0 and substeps >= 1, got dt={dt!r}, substeps={substeps!r}")
+        if active is None and not self._any_frozen:
+            rows = None
+        else:
+            run = ~self._frozen if active is None else self._mask(active, "active runs") & ~self._frozen
+            if not run.any():
+                return
+            rows = None if run.all() else np.flatnonzero(run)
+        h = dt / substeps
+        ff = self._to_pin_rows(tau_ff, "tau_ff")
+        ff += self._tau_ext
+        rate = None if tau_ff_rate is None else self._to_pin_rows(tau_ff_rate, "tau_ff_rate") * h
+        if self._armature_h != h:
+            self._armature = self._armature0 + h * self._D  # (B, nv) Pinocchio order
+            self._armature_h = h
+            self._classes = None
+        if rows is not None:
+            classes = self._aba.partition(self._armature[rows], self._gravity[rows])
+        else:
+            if self._classes is None:  # kept until the servo, h or a base acceleration changes
+                self._classes = self._aba.partition(self._armature, self._gravity)
+            classes = self._classes
+        q, v, K, D = self._q, self._v, self._K, self._D
+        if rows is not None:
+            q, v, K, D, ff = q[rows], v[rows], K[rows], D[rows], ff[rows]
+            rate = None if rate is None else rate[rows]
+        solve, single = self._aba.solver(classes, q.shape[0])
+        if single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
+            q, v, K, D, ff = q[0], v[0], K[0], D[0], ff[0]
+            rate = None if rate is None else rate[0]
+        has_K, has_D = self._has_K, self._has_D
+        for k in range(substeps):
+            tau = ff if rate is None else ff + (k + 0.5) * rate
+            if has_K:
+                tau = tau - K * q
+            if has_D:
+                tau = tau - D * v
+            a = solve(q, v, tau)
+            v = v + h * a
+            q = q + h * v
+        if single:
+            q, v, a = q[None], v[None], a[None]
+        if rows is None:
+            self._q, self._v, self._a = q, v, a
+            self._t += dt
+        else:
+            self._q[rows], self._v[rows], self._a[rows] = q, v, a
+            self._t[rows] += dt
+
+
+def measure(robot: Robot, batch_sizes=(1, 4, 16, 64, 256), periods: int = 200, substeps: int = 2,
+            num_threads: int = 1, repeats: int = 3) -> dict:
+    """Micro-benchmark: µs per run per control period (dt = 1 ms, ``substeps`` sub-steps, servo on,
+    ramped feed-forward) for the ``loop`` and ``parallel`` methods at each batch size; best of
+    ``repeats``. Returns {"batch_sizes": [...], "loop": [...], "parallel": [...], ...}."""
+    rng = np.random.default_rng(0)
+    out = {"robot": robot.name, "batch_sizes": [int(b) for b in batch_sizes], "periods": periods,
+           "substeps": substeps, "num_threads": num_threads}
+    for method in ("loop", "parallel"):
+        times = []
+        for B in batch_sizes:
+            q0 = robot.home + 0.1 * rng.standard_normal((B, robot.nv))
+            plant = BatchPlant(robot, q0, None, num_threads, method=method)
+            plant.set_servo(5.0, 5.0)
+            tau = np.zeros((B, robot.nv))
+            plant.step(0.001, tau, tau, substeps)  # build the pool outside the timing
+            best = np.inf
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                for _ in range(periods):
+                    plant.step(0.001, tau, tau, substeps)
+                best = min(best, time.perf_counter() - t0)
+            times.append(best / (periods * B) * 1e6)
+        out[method] = times
+    return out
