@@ -23,7 +23,7 @@ from .analysis.summary import summarize
 from .config import load_scenario
 from .errors import AppError, UsageError
 from .outputs.atomic import check_out_dir
-from .sim import make_simulation
+from .sim import run_scenario
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
@@ -86,7 +86,7 @@ def cmd_run(args) -> int:
     scenario = load_scenario(args.scenario, args.overrides)
     if args.out:
         check_out_dir(args.out)  # before the run, not after it
-    result = make_simulation(scenario).run()
+    result = run_scenario(scenario)
     summary = summarize(result)
     if args.out:
         from .outputs.files import write_outputs  # matplotlib only when files are asked for

@@ -6,9 +6,10 @@ from .l1_config import CONTROLLER_TYPES, REGRESSORS, L1Config
 from .interface import ControlInput, JointController
 from .l1_sampled import L1Controller, L1State
 from .baselines import PDController, ReferenceSystemController
-from .factory import make_controller
+from .factory import make_batch_controller, make_controller
+from .l1_batch import L1Batch
 from .projection import projection
-from .references import ConstantReference, SinusoidReference
+from .references import BatchSinusoidReference, ConstantReference, SinusoidReference
 from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
 from .switching import FOLLOW, STATIC, Supervisor, Switch
 
@@ -17,5 +18,6 @@ __all__ = [
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControlInput", "ControllerError", "FilteredDerivative",
     "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "SinusoidReference", "make_controller", "projection",
+    "L1Batch", "make_batch_controller", "BatchSinusoidReference",
     "zoh_discretize",
 ]

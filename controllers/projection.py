@@ -13,11 +13,11 @@ from .errors import InvalidParameter
 
 
 def projection(theta: np.ndarray, y: np.ndarray, bound: float, epsilon: float) -> np.ndarray:
-    """Proj(θ, y) componentwise; θ, y arrays of one shape, bound b > 0, 0 < ε."""
-    if not bound > 0.0:
-        raise InvalidParameter("bound", bound, "a number > 0")
-    if not epsilon > 0.0:
-        raise InvalidParameter("epsilon", epsilon, "a number > 0")
+    """Proj(θ, y) componentwise; θ, y arrays of one shape, bound b > 0, 0 < ε (numbers or arrays that broadcast)."""
+    if not np.all(np.asarray(bound) > 0.0):
+        raise InvalidParameter("bound", bound, "a number > 0 (or an array of them)")
+    if not np.all(np.asarray(epsilon) > 0.0):
+        raise InvalidParameter("epsilon", epsilon, "a number > 0 (or an array of them)")
     theta = np.asarray(theta, dtype=float)
     y = np.asarray(y, dtype=float)
     f = ((1.0 + epsilon) * theta * theta - bound * bound) / (epsilon * bound * bound)

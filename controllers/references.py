@@ -42,3 +42,34 @@ class SinusoidReference:
         arg = self.omega * t + self.phase
         s = np.sin(arg)
         return self.offset + self.amplitude * s, self._a_w * np.cos(arg), self._a_w2 * s
+
+
+class BatchSinusoidReference:
+    """B runs' references in one: qd = offset + amplitude sin(ω t + phase), each (B, n); a step is
+    the case amplitude = 0 (qd ≡ offset, q̇d = q̈d = 0 exactly)."""
+
+    def __init__(self, offset, amplitude, omega, phase):
+        self.offset = np.array(offset, dtype=float)
+        if self.offset.ndim != 2:
+            raise InvalidParameter("reference.offset", self.offset.shape, "a (runs, joints) array")
+        B, n = self.offset.shape
+        self.amplitude = np.broadcast_to(np.asarray(amplitude, dtype=float), (B, n)).copy()
+        self.phase = np.broadcast_to(np.asarray(phase, dtype=float), (B, n)).copy()
+        self.omega = np.broadcast_to(np.asarray(omega, dtype=float).reshape(-1, 1), (B, 1)).copy()
+        for name, arr in (("offset", self.offset), ("amplitude", self.amplitude), ("phase", self.phase),
+                          ("omega", self.omega)):
+            if not np.all(np.isfinite(arr)):
+                raise InvalidParameter(f"reference.{name}", arr.tolist(), "finite numbers")
+        if np.any(self.omega < 0):
+            raise InvalidParameter("reference.omega", self.omega.ravel().tolist(), "numbers >= 0")
+        self._a_w = self.amplitude * self.omega
+        self._a_w2 = -self.amplitude * self.omega * self.omega
+
+    def set_offset(self, k: int, offset) -> None:
+        """Move run k's reference (a step's target) live."""
+        self.offset[k] = offset
+
+    def __call__(self, t: float):
+        arg = self.omega * t + self.phase
+        s = np.sin(arg)
+        return self.offset + self.amplitude * s, self._a_w * np.cos(arg), self._a_w2 * s

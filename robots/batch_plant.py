@@ -13,7 +13,7 @@ with B = 1.
 The dynamics of one period are ``BatchABA`` (robots/batch_aba.py): the runs are partitioned into
 classes of identical (armature, gravity), each solved by a ``pin.aba`` loop or one
 ``pin.abaInParallel`` call. ``method="auto"`` uses abaInParallel for classes of at least
-``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``measure`` on the 2-core development machine
+``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``plant_bench.measure`` on the 2-core development machine
 (µs per run per 1 ms period of 2 sub-steps, servo on, num_threads = 1, best of 5, machine shared):
 
     B                     1      2      3      4      16     64     256
@@ -35,7 +35,6 @@ neither advanced nor passed to ABA, so a diverged run's NaNs never enter another
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
@@ -87,6 +86,7 @@ class BatchPlant:
         self._friction_pin = robot.to_pin(robot.friction)
         self._gravity = np.tile(g, (self.batch_size, 1))  # [m/s²] apparent gravity g − a_base per run
         self._tau_ext = np.zeros((self.batch_size, nv))  # [N m] Pinocchio order
+        self._shape = (self.batch_size, nv)
         self._frozen = np.zeros(self.batch_size, dtype=bool)
         self.set_servo(0.0, 0.0)
         self.reset(q, v0)
@@ -126,6 +126,9 @@ class BatchPlant:
         return arr
 
     def _to_pin_rows(self, x, what: str) -> np.ndarray:
+        """x as a new (B, nv) float array in Pinocchio order (checked unless it is one already)."""
+        if type(x) is np.ndarray and x.shape == self._shape and x.dtype == np.float64:
+            return self.robot.to_pin(x)  # a copy: the caller may write to it
         return self.robot.to_pin(self._rows(x, what, self.batch_size))
 
     def _mask(self, runs, what: str) -> np.ndarray:
@@ -277,30 +280,3 @@ class BatchPlant:
         else:
             self._q[rows], self._v[rows], self._a[rows] = q, v, a
             self._t[rows] += dt
-
-
-def measure(robot: Robot, batch_sizes=(1, 4, 16, 64, 256), periods: int = 200, substeps: int = 2,
-            num_threads: int = 1, repeats: int = 3) -> dict:
-    """Micro-benchmark: µs per run per control period (dt = 1 ms, ``substeps`` sub-steps, servo on,
-    ramped feed-forward) for the ``loop`` and ``parallel`` methods at each batch size; best of
-    ``repeats``. Returns {"batch_sizes": [...], "loop": [...], "parallel": [...], ...}."""
-    rng = np.random.default_rng(0)
-    out = {"robot": robot.name, "batch_sizes": [int(b) for b in batch_sizes], "periods": periods,
-           "substeps": substeps, "num_threads": num_threads}
-    for method in ("loop", "parallel"):
-        times = []
-        for B in batch_sizes:
-            q0 = robot.home + 0.1 * rng.standard_normal((B, robot.nv))
-            plant = BatchPlant(robot, q0, None, num_threads, method=method)
-            plant.set_servo(5.0, 5.0)
-            tau = np.zeros((B, robot.nv))
-            plant.step(0.001, tau, tau, substeps)  # build the pool outside the timing
-            best = np.inf
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                for _ in range(periods):
-                    plant.step(0.001, tau, tau, substeps)
-                best = min(best, time.perf_counter() - t0)
-            times.append(best / (periods * B) * 1e6)
-        out[method] = times
-    return out

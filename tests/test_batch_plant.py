@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from robots import BatchPlant, BatchPlantError, Plant, RobotError
-from robots.batch_plant import measure
+from robots.plant_bench import measure
 from tests.conftest import cached_robot
 
 DT = 0.001  # [s]

@@ -164,8 +164,9 @@ def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
         a.step(ControlInput(r, predictor_u=w))
         rho = max(1.7, float(np.abs(r).max()))
         s = b.state
-        new = b._projected_step(s.stacked(), r, s.r_hat - r, rho, s.u if folded else w)
-        np.testing.assert_allclose(a.state.stacked(), new.stacked(), rtol=1e-10, atol=1e-12)
+        new = b._batch._projected_step(np.array([0]), s.stacked()[None], r[None], (s.r_hat - r)[None],
+                                       np.array([rho]), (s.u if folded else w)[None])
+        np.testing.assert_allclose(a.state.stacked(), new[0], rtol=1e-10, atol=1e-12)
 
 
 def test_estimates_move_toward_a_constant_disturbance():
@@ -221,7 +222,7 @@ def test_live_retuning_keeps_estimates_and_u_continuous():
     np.testing.assert_array_equal(ctrl.theta_hat, theta)
     u_after = ctrl.step(ControlInput(r))
     assert np.max(np.abs(u_after - u_before)) < 0.05 * max(1e-9, np.max(np.abs(u_before)))
-    assert ctrl.config.gamma == 1e6 and ctrl._filter.omega_c == 8.0
+    assert ctrl.config.gamma == 1e6 and ctrl._batch.configs[0].omega_c == 8.0
 
 
 @pytest.mark.parametrize("kind", CONTROLLER_TYPES)

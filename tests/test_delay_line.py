@@ -9,48 +9,53 @@ import numpy as np
 import pytest
 
 from app.config import load_scenario
-from app.sim import DelayLine, make_simulation
+from app.errors import AppError
+from app.sim import BatchDelayLine, make_simulation
 
 
-def _commands(k: int, width: int = 2) -> np.ndarray:
-    return np.arange(1, k * width + 1, dtype=float).reshape(k, width)  # all non-zero, all distinct
+def _commands(k: int, width: int = 2, runs: int = 1) -> np.ndarray:
+    """(k, runs, width) commands, all non-zero and distinct."""
+    return np.arange(1, k * runs * width + 1, dtype=float).reshape(k, runs, width)
 
 
 @pytest.mark.parametrize("steps", [0, 1, 7, 40])
 def test_fixed_delay_returns_the_command_pushed_steps_ago(steps):
-    """push k returns push k − steps (zeros for the first ``steps`` pushes)."""
-    line = DelayLine(steps, 2, capacity=100)
+    """push k returns push k − steps (zeros for the first ``steps`` pushes: nothing was sent before t = 0)."""
+    line = BatchDelayLine([steps], 2, capacity=100)
     xs = _commands(200)
     out = np.array([line.push(x) for x in xs])
     np.testing.assert_array_equal(out[steps:], xs[: len(xs) - steps])
     assert np.all(out[:steps] == 0.0)
 
 
+def test_each_run_has_its_own_delay():
+    """In one line, run k returns what it was pushed steps[k] periods ago, independently of the others."""
+    steps = [0, 3, 11, 40]
+    line = BatchDelayLine(steps, 2)
+    xs = _commands(120, runs=4)
+    out = np.array([line.push(x) for x in xs])
+    for k, s in enumerate(steps):
+        np.testing.assert_array_equal(out[s:, k], xs[: len(xs) - s, k])
+
+
 @pytest.mark.parametrize("old,new", [(10, 50), (0, 30), (50, 10), (25, 0)])
-def test_resizing_after_a_history_continues_it(old, new):
-    """After ``resized(new)`` the line returns exactly what was pushed ``new`` periods ago, as if the
-    delay had always been ``new`` — when the history is long enough to hold it."""
-    line = DelayLine(old, 2, capacity=400)
+def test_changing_the_delay_after_a_history_continues_it(old, new):
+    """After ``set_steps(new)`` the line returns exactly what was pushed ``new`` periods ago, as if the
+    delay had always been ``new``: a longer delay replays commands really sent, never zeros."""
+    line = BatchDelayLine([old], 2, capacity=400)
     xs = _commands(300)
     for x in xs[:200]:
         line.push(x)
-    line = line.resized(new)
+    line.set_steps(0, new)
     out = np.array([line.push(x) for x in xs[200:]])
-    expected = np.vstack([xs[:300]])[200 - new: 300 - new]
-    np.testing.assert_array_equal(out, expected)
-
-
-def test_growing_past_the_history_repeats_the_oldest_command_not_zero():
-    """A delay raised beyond what the line holds replays the oldest command held, never a zero."""
-    line = DelayLine(5, 2, capacity=5)
-    xs = _commands(50)
-    for x in xs:
-        line.push(x)
-    line = line.resized(20)
-    out = np.array([line.push(x) for x in _commands(20)])
+    np.testing.assert_array_equal(out, xs[200 - new: 300 - new])
     assert np.all(out != 0.0)
-    np.testing.assert_array_equal(out[:15], np.repeat(xs[45:46], 15, axis=0))  # the oldest of the 5 held
-    np.testing.assert_array_equal(out[15:], xs[45:])
+
+
+def test_a_delay_past_the_history_kept_is_refused():
+    line = BatchDelayLine([5], 2, capacity=20)
+    with pytest.raises(AppError, match="0..20"):
+        line.set_steps(0, 21)
 
 
 def test_raising_the_delay_live_keeps_the_adaptive_torque_continuous():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import builtins
 import importlib
 from pathlib import Path
 
@@ -28,7 +29,7 @@ def _raised_classes():
             if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call):
                 func = node.exc.func
                 if isinstance(func, ast.Name):
-                    cls = getattr(module, func.id)
+                    cls = getattr(module, func.id, None) or getattr(builtins, func.id)
                 elif isinstance(func, ast.Attribute) and isinstance(func.value, ast.Name):
                     cls = getattr(getattr(module, func.value.id), func.attr)
                 else:

@@ -51,7 +51,7 @@ def test_runs_that_need_no_trajectory_record_none():
     """run(record=False) keeps no per-period arrays and ends with the same status and time."""
     sc = load_scenario("sinusoid", ["duration=1", "delay.seconds=0.3"])
     full = make_simulation(sc).run()
-    bare = make_simulation(sc).run(record=False)
+    bare = make_simulation(sc).run(record_trajectory=False)
     assert bare.q.shape == (0, 3) and len(full.t) > 0
     assert (bare.status, bare.sim_time) == (full.status, full.sim_time)
 

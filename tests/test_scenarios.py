@@ -119,7 +119,7 @@ def test_velocity_noise_is_uniform_bounded_and_held():
     draws = []
     for _ in range(100):
         sim.step()
-        draws.append(sim._noise.copy())
+        draws.append(sim.engine.noise.value[0].copy())
     draws = np.array(draws)
     assert np.all(np.abs(draws) <= 0.1)
     held = draws.reshape(10, 10, 3)  # 10 holds of 10 periods (0.01 s at 1 ms)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import dataclasses
 
 from app.config import Scenario, load_scenario
-from app.sim import RunResult, make_simulation
+from app.sim import RunResult, run_scenario
 
 from .metrics import CriticalDelay, critical_delay
 
 
 def run_named(name: str, overrides: list[str] | tuple[str, ...] = ()) -> RunResult:
     """The run of a built-in scenario (or YAML path) with ``--set``-style overrides."""
-    return make_simulation(load_scenario(name, list(overrides))).run()
+    return run_scenario(load_scenario(name, list(overrides)))
 
 
 def with_delay(scenario: Scenario, seconds: float, horizon: float | None = None) -> Scenario:
@@ -28,6 +28,6 @@ def find_critical_delay(scenario: Scenario, horizon: float | None = None, resolu
     resolution = max(resolution, scenario.sim.dt)  # the delay line counts whole control periods
 
     def bounded(d: float) -> bool:
-        return make_simulation(with_delay(scenario, d, horizon)).run(record=False).status == "ok"
+        return run_scenario(with_delay(scenario, d, horizon), record_trajectory=False).status == "ok"
 
     return critical_delay(bounded, 0.0, high, resolution)

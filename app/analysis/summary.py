@@ -18,10 +18,26 @@ def finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
-def summarize(result: RunResult) -> dict:
-    sc = result.scenario
+def _peak(x: np.ndarray) -> np.ndarray:
+    """max |x| per joint; NaN for a run with no period recorded."""
+    return np.max(np.abs(x), axis=0) if len(x) else np.full(x.shape[1], np.nan)
+
+
+def _error_and_peaks(result: RunResult) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(RMS error, max |u|, max |u_T|, max |r̃|) per joint, from the trajectory or the running metrics."""
+    m = result.running
+    if m is not None:
+        rms_error = np.sqrt(m.sum_sq_error / m.periods) if m.periods else np.full(len(m.sum_sq_error), np.nan)
+        return rms_error, m.max_abs_u, m.max_abs_u_total, m.max_abs_r_tilde
     e = result.q - result.qd
     rms_error = rms(e) if len(e) else np.full(result.q.shape[1], np.nan)
+    return rms_error, _peak(result.u), _peak(result.u_total), _peak(result.r_tilde)
+
+
+def summarize(result: RunResult) -> dict:
+    """The metrics of a run (a run without a trajectory gives those its running metrics hold)."""
+    sc = result.scenario
+    rms_error, max_u, max_u_total, max_r_tilde = _error_and_peaks(result)
     out = {
         "scenario": sc.name,
         "robot": result.robot,
@@ -34,15 +50,15 @@ def summarize(result: RunResult) -> dict:
         "real_time_factor": finite_or_none(result.real_time_factor),
         "rms_error": finite_or_none(rms_error),
         "max_rms_error": finite_or_none(np.max(rms_error)),
-        "max_abs_u": finite_or_none(np.max(np.abs(result.u), axis=0)),
-        "max_abs_u_total": finite_or_none(np.max(np.abs(result.u_total), axis=0)),
-        "max_abs_prediction_error": finite_or_none(np.max(np.abs(result.r_tilde), axis=0)),
+        "max_abs_u": finite_or_none(max_u),
+        "max_abs_u_total": finite_or_none(max_u_total),
+        "max_abs_prediction_error": finite_or_none(max_r_tilde),
         "delay": {"seconds": sc.delay.seconds, "applies_to": sc.delay.applies_to,
                   "in_predictor": sc.delay.in_predictor},
         "dt": sc.sim.dt,
         "substeps": sc.sim.substeps,
     }
-    if sc.reference.type == "step":
+    if sc.reference.type == "step" and len(result.t):
         start = result.q[0]
         target = result.qd[0]
         ts = settling_time(result.t, result.q, target, start)

@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from app.analysis.summary import summarize
 from app.config import for_robot, load_scenario
-from app.sim import make_simulation
+from app.sim import run_scenario
 from controllers import ControlInput, L1Config, L1Controller
 from robots import Plant, load_robot
 
@@ -34,7 +34,7 @@ def _speed(name: str, robot: str | None, duration: float | None) -> dict:
         sc = for_robot(sc, robot)
     if duration is not None:
         sc = dataclasses.replace(sc, duration=duration)
-    res = make_simulation(sc).run()
+    res = run_scenario(sc)
     steps = len(res.t)
     return {"scenario": name, "robot": sc.robot, "sim_time": res.sim_time, "wall_time": res.wall_time,
             "real_time_factor": res.real_time_factor, "us_per_step": 1e6 * res.wall_time / max(steps, 1),
@@ -61,9 +61,9 @@ def accuracy(name: str, duration: float | None = None) -> dict:
     if duration is not None:
         sc = dataclasses.replace(sc, duration=duration)
     fine = _quarter(sc)
-    summary = summarize(make_simulation(sc).run())
+    summary = summarize(run_scenario(sc))
     a = _metrics(summary)
-    b = _metrics(summarize(make_simulation(fine).run()))
+    b = _metrics(summarize(run_scenario(fine)))
     rows = {}
     for key in a:
         ref = b.get(key)

@@ -67,10 +67,14 @@ class CommandFollowingTask:
 
     # -- one period ---------------------------------------------------------------------------
     def initial_reference(self):
-        """The initialisation step's reference at t = 0 (for r(0); advances nothing)."""
-        return self._init_reference(0.0)
+        """The initialisation step's reference at t = 0 (for r(0); advances nothing), as a batch of one."""
+        return tuple(a[None] for a in self._init_reference(0.0))
 
     def reference(self, t, q_meas, v_meas):
+        """(qd, q̇d, q̈d) of this period, (1, n) each, from the measured state (1, n) of the one run."""
+        return tuple(a[None] for a in self._reference(t, q_meas[0], v_meas[0]))
+
+    def _reference(self, t, q_meas, v_meas):
         self._t = t
         # joint angles are measured without noise here, so q_meas is the plant's q
         p_ee, J = self.kinematics.ee_position_and_jacobian(q_meas)
@@ -111,12 +115,13 @@ class CommandFollowingTask:
         self._static_qd = np.array(q_meas)
         self._reinit_pending = True
 
-    def take_reinit(self) -> bool:
+    def take_reinit(self) -> tuple[int, ...]:
+        """The runs (here: run 0, once after a switch to static positioning) whose predictor restarts at r."""
         pending, self._reinit_pending = self._reinit_pending, False
-        return pending
+        return (0,) if pending else ()
 
     def external_torque(self) -> np.ndarray:
-        return self._tau_ext
+        return self._tau_ext[None]
 
     def sample(self) -> CommandSample | None:
         return self._sample

@@ -73,6 +73,17 @@ class CommandLog:
 
 
 @dataclass(frozen=True)
+class RunningMetrics:
+    """What a run that records no trajectory keeps: enough for the RMS error and the peaks."""
+
+    sum_sq_error: np.ndarray  # Σ (q − qd)² over the periods, per joint [rad²]
+    periods: int
+    max_abs_u: np.ndarray  # [N m]
+    max_abs_u_total: np.ndarray  # [N m]
+    max_abs_r_tilde: np.ndarray  # [rad/s]
+
+
+@dataclass(frozen=True)
 class RunResult:
     """A finished run: its status, timing and trajectory (``TRAJECTORY_FIELDS`` arrays and ``t``)."""
 
@@ -95,6 +106,7 @@ class RunResult:
     r_tilde: np.ndarray
     eta_hat: np.ndarray
     command: CommandLog | None = None
+    running: RunningMetrics | None = None  # when the trajectory was not recorded
 
     @property
     def real_time_factor(self) -> float:
@@ -111,18 +123,19 @@ class RunResult:
                    sim_time=done * dt if sim_time is None else sim_time, wall_time=wall_time, t=t, command=command, **arrays)
 
 
-def bytes_per_recorded_step(n: int) -> int:
-    """What one period's record costs while a run records: its arrays (numpy header ~112 B each, 8 B
-    per value) and the record itself, plus the final (steps, n) arrays built from them."""
+def bytes_per_recorded_step(n: int, runs: int = 1) -> int:
+    """What one period costs while ``runs`` runs record: the preallocated (steps, runs, n) arrays of
+    ``TRAJECTORY_FIELDS``, the per-run copies made at the end, and a command sample when following."""
     fields = len(TRAJECTORY_FIELDS) + 1
-    return fields * (112 + 8 * n) + 200 + fields * 8 * n + 400  # + a command sample when following
+    return runs * (2 * fields * 8 * n + 400)
 
 
-def check_run_size(steps: int, n: int, dt: float) -> None:
+def check_run_size(steps: int, n: int, dt: float, runs: int = 1) -> None:
     """Refuse, before it starts, a recorded run over ``RUN_MEMORY_BUDGET_BYTES`` (naming the key and the limit)."""
-    need = steps * bytes_per_recorded_step(n)
+    need = steps * bytes_per_recorded_step(n, runs)
     if need > RUN_MEMORY_BUDGET_BYTES:
-        longest = RUN_MEMORY_BUDGET_BYTES // bytes_per_recorded_step(n) * dt
+        longest = RUN_MEMORY_BUDGET_BYTES // bytes_per_recorded_step(n, runs) * dt
         raise RunTooLarge(f"duration: {steps * dt:.6g} s at dt = {dt:g} s is {steps:.3g} recorded periods "
+                          + (f"x {runs} runs " if runs > 1 else "") +
                           f"(~{need / 2**30:.3g} GiB), over the {RUN_MEMORY_BUDGET_BYTES / 2**30:g} GiB budget "
                           f"of a recorded run: at most ~{longest:.4g} s at this dt")

@@ -21,14 +21,15 @@ class Task(Protocol):
     kind: str  # "tracking" | "command-following"
     supervisor: Supervisor | None  # the switching supervisor (command following) or None
 
+    # -- what the engine asks, for its B runs (arrays (B, n); command following has B = 1) -------
     def initial_reference(self) -> tuple[np.ndarray, ...]:
         """(qd, q̇d, q̈d) at t = 0, advancing nothing (the controller starts from r(0))."""
 
     def reference(self, t: float, q_meas: np.ndarray, v_meas: np.ndarray) -> tuple[np.ndarray, ...]:
         """(qd, q̇d, q̈d) for the period starting at t, from the measured state."""
 
-    def take_reinit(self) -> bool:
-        """True once after a switch that needs the predictor re-initialised (r̂ = r)."""
+    def take_reinit(self) -> tuple[int, ...]:
+        """The runs whose predictor restarts at r (r̂ = r) this period: once after a switch."""
 
     def external_torque(self) -> np.ndarray | None:
         """τ_ext [N m] on the joints this period (Jᵀ F), or None for none."""
@@ -39,7 +40,7 @@ class Task(Protocol):
     def build_log(self, samples: list[CommandSample]) -> CommandLog | None:
         """The typed log of a whole run from its samples."""
 
-    # -- what a viewer reads ------------------------------------------------------------------
+    # -- what a viewer reads (run 0; arrays (n,)) ----------------------------------------------
     @property
     def mode(self) -> str: ...  # tracking | init | static | follow
     @property

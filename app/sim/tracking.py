@@ -1,4 +1,8 @@
-"""Trajectory tracking: a step or sinusoid reference, no wrist, no external force (Section 4)."""
+"""Trajectory tracking: step or sinusoid references, no wrist, no external force (Section 4).
+
+``TrackingTask`` supplies the references of B runs at once (``batch_parts.batch_reference``) and,
+for a live single run, answers the viewer's questions the way every task does.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +11,11 @@ import math
 import numpy as np
 
 from app.config import Scenario
-from controllers import ConstantReference
 from robots import Kinematics, Robot
 
-from .build import tracking_reference
+from .batch_parts import batch_reference
+
+_NONE: tuple[int, ...] = ()
 
 
 class TrackingTask:
@@ -19,20 +24,21 @@ class TrackingTask:
     mode = "tracking"
     attached = False
 
-    def __init__(self, scenario: Scenario, robot: Robot, kinematics: Kinematics, q0: np.ndarray):
-        self.scenario = scenario
+    def __init__(self, scenarios: list[Scenario], robot: Robot, kinematics: Kinematics, q0: np.ndarray):
+        self.scenarios = scenarios
         self.kinematics = kinematics
-        self.q0 = np.array(q0)
-        self._reference = tracking_reference(scenario, robot, self.q0)
+        self.q0 = np.array(q0)  # (B, n)
+        self._reference = batch_reference(scenarios, robot, self.q0)
 
+    # -- the engine's source ----------------------------------------------------------------------
     def initial_reference(self):
         return self._reference(0.0)
 
     def reference(self, t, q_meas, v_meas):
         return self._reference(t)
 
-    def take_reinit(self) -> bool:
-        return False
+    def take_reinit(self):
+        return _NONE
 
     def external_torque(self):
         return None
@@ -43,6 +49,7 @@ class TrackingTask:
     def build_log(self, samples):
         return None
 
+    # -- what a viewer reads (run 0) ---------------------------------------------------------------
     @property
     def force(self) -> np.ndarray:
         return np.zeros(3)
@@ -57,7 +64,7 @@ class TrackingTask:
     def wrist_position(self, t):
         return None
 
-    # -- live ---------------------------------------------------------------------------------
+    # -- live (run 0) ------------------------------------------------------------------------------
     def set_wrist(self, p_world) -> bool:
         return False  # no wrist in trajectory tracking
 
@@ -69,7 +76,7 @@ class TrackingTask:
 
     def set_step_alpha(self, alpha: float) -> bool:
         """Move a step reference's target to q(0) + α (the run continues from where it is)."""
-        if self.scenario.reference.type != "step":
+        if self.scenarios[0].reference.type != "step":
             return False
-        self._reference = ConstantReference(self.q0 + float(alpha))
+        self._reference.set_offset(0, self.q0[0] + float(alpha))
         return True

@@ -1,0 +1,94 @@
+"""Runs to the end: ``run_batch(scenarios)`` groups any list of scenarios into batches that may
+share a step (``batch_key``), runs each in lockstep and returns one ``RunResult`` per scenario,
+in order. ``record=False`` keeps no trajectory, only the running metrics (a sweep of thousands of
+runs must not hold every trajectory). Command following stays single-run (``Simulation``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+
+import numpy as np
+
+from app.config import Scenario
+from robots import Kinematics, Robot, load_robot
+
+from .engine import BatchSimulation, batch_key
+from .results import TRAJECTORY_FIELDS, RunningMetrics, RunResult, check_run_size
+from .tracking import TrackingTask
+
+
+def group_batches(scenarios: list[Scenario]) -> list[list[int]]:
+    """Indices of ``scenarios`` grouped by what one batch must share, in first-seen order."""
+    groups: dict[tuple, list[int]] = defaultdict(list)
+    for i, sc in enumerate(scenarios):
+        groups[batch_key(sc)].append(i)
+    return list(groups.values())
+
+
+def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) -> list[RunResult]:
+    """Advance ``sim`` by ``steps`` periods (or until every run has ended) and build each run's result.
+
+    ``keep``: record every period's arrays ((steps, B, n) each, checked against the memory budget
+    first); else keep ``RunningMetrics``. ``on_step()`` is called after each period (a task's log).
+    """
+    B, n = sim.B, sim.n
+    if keep:
+        check_run_size(steps, n, sim.dt, B)
+        arrays = {name: np.empty((steps, B, n)) for name in TRAJECTORY_FIELDS}
+    else:
+        sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
+    wall0 = time.perf_counter()
+    for p in range(steps):
+        last = sim.step()
+        if last is None:
+            break
+        if on_step is not None:
+            on_step()
+        if keep:
+            for name in TRAJECTORY_FIELDS:
+                arrays[name][p] = last[name]
+        else:
+            act = sim.active[:, None]
+            e = last["q"] - last["qd"]
+            sq += np.where(act, e * e, 0.0)
+            for k, peak in peaks.items():
+                np.maximum(peak, np.where(act, np.abs(last[k]), 0.0), out=peak)
+    wall = (time.perf_counter() - wall0) / B  # each run's share of the batch's wall time
+    results = []
+    for k, sc in enumerate(sim.scenarios):
+        done = int(sim.done[k])
+        common = dict(scenario=sc, robot=sim.robot.name, status=sim.status[k], diverged_at=sim.diverged_at[k],
+                      reason=sim.reason[k], sim_time=done * sim.dt, wall_time=wall, t=np.arange(done) * sim.dt)
+        if keep:
+            traj = {name: arrays[name][:done, k].copy() for name in TRAJECTORY_FIELDS}
+            results.append(RunResult(**common, **traj))
+        else:
+            empty = {name: np.zeros((0, n)) for name in TRAJECTORY_FIELDS}
+            running = RunningMetrics(sq[k].copy(), done, peaks["u"][k].copy(), peaks["u_total"][k].copy(),
+                                     peaks["r_tilde"][k].copy())
+            results.append(RunResult(**{**common, "t": np.zeros(0)}, **empty, running=running))
+    return results
+
+
+def _tracking_source(robot: Robot):
+    kinematics = Kinematics(robot)
+    return lambda sim: TrackingTask(sim.scenarios, robot, kinematics, sim.q0)
+
+
+def run_batch(scenarios: list[Scenario], record_trajectory: bool = True,
+              robots: dict[str, Robot] | None = None) -> list[RunResult]:
+    """Every trajectory-tracking scenario run, batched where they may share a step; results in order."""
+    robots = {} if robots is None else robots
+    results: list[RunResult | None] = [None] * len(scenarios)
+    for idx in group_batches(scenarios):
+        group = [scenarios[i] for i in idx]
+        name = group[0].robot
+        robot = robots.get(name) or robots.setdefault(name, load_robot(name))
+        sim = BatchSimulation(group, robot, _tracking_source(robot))
+        steps = int(round(group[0].duration / sim.dt))
+        for i, res in zip(idx, record(sim, steps, record_trajectory)):
+            results[i] = res
+    return results
+

@@ -1,0 +1,186 @@
+"""The simulation engine: B runs of one robot advanced in lockstep, one control period per ``step``.
+
+Per period and per run: measure (velocity noise from the run's own stream), ask the source for
+(qd, q̇d, q̈d), check divergence, form r = ė + Λ e, run the controller, pass its command through
+the delay line and advance the plant by dt in ``sim.substeps`` sub-steps. The A_m r part of
+u_T = u + A_m r is closed continuously inside the plant integration (a fast joint servo:
+stiffness −a_m Λ, damping −a_m on the measured state) unless the run's delay applies to the
+total torque, in which case the sampled u_T goes through the delay line (docs/model.md#delay).
+
+Every array has a leading run axis; a single run is a batch of one (``Simulation``). A run that
+diverges is frozen with its status, time and reason; the others go on. Runs in one batch share
+the robot, dt, sub-steps, duration and controller type (``batch_key``); everything else may differ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.config import Scenario
+from app.errors import AppError, quoted
+from controllers import make_batch_controller
+from robots import BatchPlant, Robot
+
+from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
+from .build import initial_q, resolve_joint_spec
+
+
+def batch_key(scenario: Scenario) -> tuple:
+    """What runs of one batch must share."""
+    return (scenario.robot, scenario.sim.dt, scenario.sim.substeps, scenario.duration, scenario.controller.type)
+
+
+class BatchSimulation:
+    """Explicit state of B runs; ``step()`` advances every active run by one control period.
+
+    ``source`` supplies the references (and, for command following, the external torque and the
+    predictor's re-initialisation): ``reference(t, q, v_meas)``, ``take_reinit()``, ``external_torque()``.
+    ``delay_capacity_s`` [s]: command history kept, so that a delay raised live reads commands sent.
+    """
+
+    def __init__(self, scenarios: list[Scenario], robot: Robot, source_factory, delay_capacity_s: float = 0.0):
+        keys = {batch_key(sc) for sc in scenarios}
+        if len(keys) != 1:
+            raise AppError("one batch needs one robot, dt, sub-steps, duration and controller type; got "
+                           f"{quoted(sorted(keys))} (group_batches splits a list of scenarios)")
+        self.scenarios = list(scenarios)
+        self.robot = robot
+        sc0 = scenarios[0]
+        self.B, self.n = len(scenarios), robot.nv
+        self.dt, self.substeps = sc0.sim.dt, sc0.sim.substeps
+        self.q0 = np.array([initial_q(sc, robot) for sc in scenarios])
+        self.v0 = np.array([resolve_joint_spec(sc.initial.v, robot, "initial.v") for sc in scenarios])
+        self.configs = [sc.controller.l1_config() for sc in scenarios]
+        self.kind = sc0.controller.type
+        self.plant = BatchPlant(robot, self.q0, self.v0)
+        self.controller = make_batch_controller(self.kind, self.configs, self.n, self.dt)
+        self.source = source_factory(self)
+        self.noise = BatchNoise(scenarios, self.n)
+        self.base = BatchBaseMotion(scenarios)
+        self.lam = np.array([c.lam for c in self.configs])
+        self.a_m = np.array([c.a_m for c in self.configs])
+        self.bound = np.array([sc.sim.divergence_bound for sc in scenarios])
+        self.in_predictor = np.array([sc.delay.in_predictor for sc in scenarios], dtype=bool)
+        self.applies_total = np.array([sc.delay.applies_to == "total" for sc in scenarios], dtype=bool)
+        self.delay_seconds = np.array([sc.delay.seconds for sc in scenarios], dtype=float)
+        capacity = int(round(float(delay_capacity_s) / self.dt))
+        self.delay = BatchDelayLine(np.round(self.delay_seconds / self.dt).astype(int), 2 * self.n, capacity)
+        self.t, self.k = 0.0, 0
+        self.active = np.ones(self.B, dtype=bool)
+        self.n_active = self.B
+        self.status = ["ok"] * self.B
+        self.diverged_at: list[float | None] = [None] * self.B
+        self.reason = [""] * self.B
+        self._done = np.zeros(self.B, dtype=int)  # periods completed, for runs that have ended
+        self._u_prev = np.zeros((self.B, self.n))
+        self.sync_servo()
+        qd, qd_dot, _ = self.source.initial_reference()
+        self.controller.reset((self.v0 - qd_dot) + self.lam[:, None] * (self.q0 - qd))
+        self.last: dict[str, np.ndarray] | None = None
+
+    @property
+    def done(self) -> np.ndarray:
+        """Periods completed per run (B,)."""
+        return np.where(self.active, self.k, self._done)
+
+    # -- parameters that change live or per run ----------------------------------------------
+    def sync_servo(self) -> None:
+        """The plant closes A_m r continuously (stiffness −a_m Λ, damping −a_m) for every run except
+        those whose delay applies to u_T, which is then sampled and held. Also the per-run flags
+        the step reads (they change only here: at the start and on a live change)."""
+        delayed = self.delay.steps > 0
+        self.total_through_delay = self.applies_total & delayed
+        self._any_total = bool(self.total_through_delay.any())
+        self._fed = self.in_predictor & delayed & ~self.total_through_delay  # predictors fed the delayed u
+        self._any_fed = bool(self._fed.any())
+        self._push = self._any_total or bool(delayed.any()) or self.delay.keeps_history
+        gain = np.where(self.total_through_delay, 0.0, -self.a_m)[:, None] * np.ones(self.n)
+        self.plant.set_servo(gain * self.lam[:, None], gain)
+
+    def set_config(self, k: int, config) -> None:
+        self.configs[k] = config
+        self.controller.set_config(k, config)
+        self.lam[k], self.a_m[k] = config.lam, config.a_m
+        self.sync_servo()
+
+    def set_delay(self, k: int, seconds: float, applies_to: str | None = None) -> None:
+        self.delay_seconds[k] = max(0.0, float(seconds))
+        if applies_to is not None:
+            self.applies_total[k] = applies_to == "total"
+        self.delay.set_steps(k, int(round(self.delay_seconds[k] / self.dt)))
+        self.sync_servo()
+
+    # -- one control period --------------------------------------------------------------------
+    def _f_true(self, r_true, qd_ddot, qd_dot, v_true) -> np.ndarray:
+        """f = A_m r + u − ṙ with ṙ = q̈ − q̈d + Λ (q̇ − q̇d), from the plant's current q̈."""
+        r_dot = (self.plant.a - qd_ddot) + self.lam[:, None] * (v_true - qd_dot)
+        return self.a_m[:, None] * r_true + self._u_prev - r_dot
+
+    def _check_divergence(self, e: np.ndarray, v: np.ndarray) -> None:
+        """Freeze the active runs whose state diverged at the start of this period (non-finite, or
+        |q − qd|∞ past the bound)."""
+        err = np.abs(e).max(axis=1)
+        ok = (err + 0.0 * v.sum(axis=1)) <= self.bound  # a non-finite v makes the sum NaN, which fails
+        if ok.all():
+            return
+        bad = self.active & ~ok
+        for k in np.flatnonzero(bad):
+            self.active[k] = False
+            self.n_active -= 1
+            self._done[k] = self.k
+            self.status[k], self.diverged_at[k] = "diverged", self.t
+            self.reason[k] = ("the state is not finite" if not self.plant.is_finite()[k] else
+                              f"|q − qd|∞ = {err[k]:.3g} rad exceeds the bound {self.bound[k]:g} rad")
+
+    def step(self) -> dict[str, np.ndarray] | None:
+        """One control period of every active run; the period's arrays (B, n) by name, or None once
+        every run has ended."""
+        n, dt = self.n, self.dt
+        q, v = self.plant.q, self.plant.v
+        noisy = self.noise.any_active
+        noise = self.noise.sample(self.t) if noisy else None
+        v_meas = v + noise if noisy else v
+        qd, qd_dot, qd_ddot = self.source.reference(self.t, q, v_meas)
+        lam, a_m = self.lam[:, None], self.a_m[:, None]
+        e = q - qd
+        self._check_divergence(e, v)
+        active = self.active
+        if self.n_active == 0:
+            return None
+        r = (v_meas - qd_dot) + lam * e
+        for k in self.source.take_reinit():  # a switch to static positioning restarts the predictor at r
+            self.controller.reinit_predictor(k, r[k])
+        f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v) if self.controller.needs_true_f else None
+        total = self.total_through_delay
+        u_pred = None
+        if self._any_fed:  # the u the plant receives this period, for the runs whose predictor sees it
+            u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], self.controller.u_now())
+        everyone = self.n_active == self.B
+        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active)
+        u_total = u + a_m * r
+        tau_ext = self.source.external_torque()
+        if tau_ext is not None:
+            self.plant.set_external_torque(tau_ext)
+        if self.base.any_enabled:
+            self.plant.set_base_acceleration(self.base.acceleration(self.t + 0.5 * dt))
+        any_total = self._any_total
+        if self._push:
+            sent = np.concatenate((np.where(total[:, None], u_total, u), np.where(total[:, None], 0.0, u_rate)), axis=1)
+            out = self.delay.push(sent)
+            u_applied, rate_applied = out[:, :n], out[:, n:]
+        else:
+            u_applied, rate_applied = u, u_rate
+        # u_T = u + a_m (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
+        ff = u_applied + a_m * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
+        ff_rate = rate_applied + a_m * (-qd_ddot - lam * qd_dot)
+        if any_total:  # the sampled u_T, held over each period
+            ff = np.where(total[:, None], u_applied, ff)
+            ff_rate = np.where(total[:, None], 0.0, ff_rate)
+        self.plant.step(dt, ff, ff_rate, substeps=self.substeps, active=None if everyone else active)
+        self._u_prev = u
+        self.last = {"t": self.t, "q": q, "v": v, "qd": qd, "qd_dot": qd_dot, "u": u, "u_applied": u_applied,
+                     "u_total": u_total, "r": r, "r_tilde": self.controller.r_tilde,
+                     "eta_hat": self.controller.eta_hat()}
+        self.k += 1
+        self.t = self.k * dt
+        return self.last

@@ -1,0 +1,92 @@
+"""The baselines for B runs in lockstep (``docs/model.md``): pd (u = 0) and the reference system
+(u = C(s) f with the true f), with the same step signature as ``L1Batch``."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .errors import InvalidParameter
+from .filters import SecondOrderLowPass
+from .l1_config import L1Config
+
+
+class _BatchBase:
+    kind = "base"
+    needs_true_f = False
+
+    def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
+        if not configs:
+            raise InvalidParameter("configs", configs, "at least one L1Config")
+        self.B, self.n, self.dt = len(configs), int(n), float(dt)
+        self.configs = list(configs)
+        self.rho = np.zeros(self.B)
+        self.r_tilde = np.zeros((self.B, self.n))
+        self._eta = np.zeros((self.B, self.n))
+        self.reset(np.zeros((self.B, self.n)))
+
+    def reset(self, r0, runs=slice(None)) -> None:
+        self._eta[runs] = 0.0
+
+    def reinit_predictor(self, k: int, r) -> None:
+        """No predictor to re-initialise."""
+
+    def set_config(self, k: int, config: L1Config) -> None:
+        self.configs[k] = config
+
+    def eta_hat(self) -> np.ndarray:
+        return self._eta.copy()
+
+    def u_now(self) -> np.ndarray:
+        """The u the next step returns, (B, n)."""
+        return np.zeros((self.B, self.n))
+
+
+class PDBatch(_BatchBase):
+    """u = 0: the torque is A_m r alone."""
+
+    kind = "pd"
+
+    def step(self, r, *, u_pred=None, f_true=None, active=None):
+        z = np.zeros((self.B, self.n))
+        return z, z.copy()
+
+
+class ReferenceBatch(_BatchBase):
+    """η = the true f, supplied by the simulation: u = C(s) f, the Γ → ∞ limit [17–19]."""
+
+    kind = "reference-system"
+    needs_true_f = True
+
+    def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
+        self._Ad = np.zeros((len(configs), 2, 2))
+        self._Bd = np.zeros((len(configs), 2))
+        self._x = np.zeros((len(configs), 2, int(n)))  # C(s)'s state (u, u̇) per run
+        super().__init__(configs, n, dt)
+        for k, c in enumerate(configs):
+            self.set_config(k, c)
+
+    def reset(self, r0, runs=slice(None)) -> None:
+        super().reset(r0, runs)
+        self._x[runs] = 0.0
+
+    def u_now(self) -> np.ndarray:
+        return self._x[:, 0].copy()
+
+    def set_config(self, k: int, config: L1Config) -> None:
+        super().set_config(k, config)  # C(s)'s state carries over: only its dynamics change
+        self._Ad[k], self._Bd[k] = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, 1).transition
+
+    def step(self, r, *, u_pred=None, f_true=None, active=None):
+        if f_true is None:
+            raise InvalidParameter("f_true", None, "the true f: the reference-system controller needs_true_f "
+                                                   "(the simulation supplies it)")
+        u, u_dot = self._x[:, 0].copy(), self._x[:, 1].copy()  # C(s)'s output before this sample's update
+        new = np.matmul(self._Ad, self._x) + self._Bd[:, :, None] * f_true[:, None, :]
+        if active is None:
+            self._x, self._eta = new, np.array(f_true, dtype=float)
+        else:
+            self._x[active], self._eta[active] = new[active], f_true[active]
+        return u, u_dot
+
