@@ -4,7 +4,7 @@
     l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
     l1arm reproduce [--out DIR]
     l1arm bench [--json] [--quick]
-    l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT]
+    l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT] [--allow-origin ORIGIN ...]
 
 Bad input (unknown scenario, robot or key, a value that is not a number or out of range) is a
 one-line error on stderr and exit status 2.
@@ -79,6 +79,8 @@ def build_parser() -> argparse.ArgumentParser:
     dash.add_argument("--host", default="127.0.0.1")
     dash.add_argument("--port", type=int, default=8080)
     dash.add_argument("--test-mode", action="store_true", help="light rendering (no environment map, no shadows)")
+    dash.add_argument("--allow-origin", action="append", default=[], metavar="ORIGIN",
+                      help="also accept browsers from this origin (a proxy in front of the dashboard); repeatable")
     return p
 
 
@@ -181,7 +183,8 @@ def cmd_bench(args) -> int:
 def cmd_dashboard(args) -> int:
     from .dashboard.server import serve
 
-    return serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port, test_mode=args.test_mode)
+    return serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port, test_mode=args.test_mode,
+                 allowed_origins=tuple(args.allow_origin))
 
 
 def main(argv: list[str] | None = None) -> int:

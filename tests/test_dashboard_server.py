@@ -34,7 +34,7 @@ def test_scene_and_panel_arrive(dash):
         assert "/wrist_target" in names and "/floor" in names
         assert {"GuiSliderMessage", "GuiDropdownMessage", "GuiButtonMessage", "GuiUplotMessage"} <= types
         labels = {m.get("props", {}).get("label") for m in c.messages}
-        assert {"log10 Γ", "ωc [rad/s]", "Delay [ms]", "F_cr [N]", "Speed ×"} <= labels
+        assert {"log10 Γ", "ωc [rad/s]", "Delay [ms]", "F_cr [N]", "Speed"} <= labels
     finally:
         c.close()
 
@@ -84,7 +84,7 @@ def test_divergence_pauses_notifies_and_reset_recovers(dash):
     try:
         c.set_gui("Task", "trajectory tracking: sinusoid")
         assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
-        c.set_gui("Speed ×", 4.0)
+        c.set_gui("Speed", "×4")
         c.set_gui("Delay [ms]", 400.0)
         assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
         assert "diverged" in dash.loop.halted_reason
@@ -184,10 +184,10 @@ def test_status_says_so_when_real_time_cannot_be_kept(dash, monkeypatch):
         return real_step()
 
     monkeypatch.setattr(dash.loop.sim, "step", slow_step)
-    assert wait_for(lambda: "cannot keep real time" in dash.loop.status_text(), timeout=10)
+    assert wait_for(lambda: "cannot keep up" in dash.loop.status_text(), timeout=10)
     assert dash.loop.real_time_factor < 0.9
-    assert "cannot keep real time" in dash.panel.status.content or wait_for(
-        lambda: "cannot keep real time" in dash.panel.status.content, timeout=2)
+    assert "cannot keep up" in dash.panel.status.content or wait_for(
+        lambda: "cannot keep up" in dash.panel.status.content, timeout=2)
 
 
 def test_busy_port_is_reported_not_hidden():

@@ -1,14 +1,25 @@
-"""DashboardApp: a viser server, the panel and scene, and the simulation thread that drives them."""
+"""DashboardApp: a viser server, the panel, plots and scene, and the simulation thread that drives them."""
 
 from __future__ import annotations
 
+import time
+
 import viser
 
+from app.config import load_scenario
+
+from .address import check_bindable
+from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
 from .loop import SimulationLoop
-from .panel import Panel
-from .params import Settings
+from .origin import OriginPolicy, checked_serve
+from .panel import WINDOW_LABELS, Panel
+from .params import Settings, flag
+from .plots import PlotsView
 from .scene import SceneView
+
+CONTROL_WIDTH_PX = 330
+PLOTS_WIDTH_PX = 500
 
 
 class _View:
@@ -16,54 +27,133 @@ class _View:
 
     def __init__(self, app: "DashboardApp"):
         self.app = app
+        self._halt_notes: list = []
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
+        moved = app.scene._robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
-        app.panel.build_plots(sim.robot.nv)
-        app.panel.attached.value = True
+        app.plots.build(sim.robot.nv)
+        if moved:
+            app.scene.frame(app.server.get_clients().values())
 
     def draw(self, snap) -> None:
-        self.app.scene.draw(snap)
+        self.app.scene.draw(snap, time.perf_counter())
 
-    def plot(self, buf, settings) -> None:
-        self.app.panel.plot(buf, settings)
+    def plot(self, buf, settings, window_s) -> None:
+        self.app.plots.update(buf.window(window_s), settings.f_cr, settings.v_cr)
 
-    def status(self, text: str) -> None:
-        self.app.panel.set_status(text)
+    def status(self, lines, paused) -> None:
+        self.app.panel.set_status(lines)
+        self.app.panel.run_state(paused)
 
     def notify(self, title: str, body: str, error: bool = False) -> None:
         self.app.notifications.append((title, body))
+        del self.app.notifications[:-20]
         for client in self.app.server.get_clients().values():
-            client.add_notification(title, body, auto_close_seconds=None if error else 4.0,
-                                    color="red" if error else "blue")
+            note = client.add_notification(title, body, auto_close_seconds=None if error else 4.0,
+                                           color="red" if error else "blue")
+            if error:
+                self._halt_notes.append(note)
+
+    def clear_halt_notices(self) -> None:
+        notes, self._halt_notes = self._halt_notes, []
+        for note in notes:
+            note.remove()
 
     def settings_applied(self, settings) -> None:
         self.app.panel.settings_applied(settings)
 
+    def attached_applied(self, attached: bool) -> None:
+        self.app.panel.set_attached(attached)
+
+    def send_csv(self, client_id, text: str) -> None:
+        client = self.app.server.get_clients().get(int(client_id))
+        if client is not None:
+            client.send_file_download("l1arm-plot-window.csv", text.encode())
+
 
 class DashboardApp:
     def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
-                 test_mode: bool = False):
+                 test_mode: bool = False, allowed_origins: tuple[str, ...] = ()):
         self.settings = settings or Settings()
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        check_bindable(host, port)
+        self.origin_policy = OriginPolicy(host, tuple(allowed_origins))
+        with checked_serve(self.origin_policy):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host
         self.notifications: list[tuple[str, str]] = []
-        self.server.gui.configure_theme(control_width="large", titlebar_content=None, show_share_button=False)
+        gui = self.server.gui
+        gui.configure_theme(control_width="large", titlebar_content=None, show_share_button=False)
         self.server.scene.set_up_direction("+z")
-        if test_mode:
-            self.server.scene.configure_environment_map(None)
-            self.server.scene.configure_default_lights(True, cast_shadow=False)
+        gui.main_panel.dock_left()
+        gui.main_panel.set_width(CONTROL_WIDTH_PX)
+        self.light = test_mode
+        self._apply_light(test_mode)
         self.inbox = Inbox()
         self.panel = Panel(self.server, self.inbox, self.settings)
+        self.plots_panel = gui.add_panel()
+        with self.plots_panel.add_tab("Plots"):
+            self.window = gui.add_dropdown("Plot window", options=list(WINDOW_LABELS), initial_value="10 s")
+            self.plots_tab = gui.add_folder("Live", expand_by_default=True)
+        self.plots_panel.dock_right()
+        self.plots_panel.set_width(PLOTS_WIDTH_PX)
+        self.plots = PlotsView(self.server, self.plots_tab)
         self.scene = SceneView(self.server, self.inbox)
         self.loop = SimulationLoop(self.settings, self.inbox, _View(self))
+        self._wire()
 
-        @self.server.on_client_connect
+    def _apply_light(self, light: bool) -> None:
+        """Light rendering: no environment map, no shadows (for slow, software WebGL)."""
+        scene = self.server.scene
+        if light:
+            scene.configure_environment_map(None)
+            scene.configure_default_lights(True, cast_shadow=False)
+        else:
+            scene.configure_environment_map()
+            scene.configure_default_lights(True, cast_shadow=True)
+
+    def _wire(self) -> None:
+        server, panel, inbox = self.server, self.panel, self.inbox
+        panel.light.value = self.light
+
+        @server.on_client_connect
         def _(client) -> None:
-            paper = self.loop.settings.robot == "paper-arm"
-            client.camera.position = (0.55, -0.55, 0.4) if paper else (1.4, -1.4, 1.0)
-            client.camera.look_at = (0.0, 0.0, 0.1) if paper else (0.0, 0.0, 0.3)
+            self.scene.frame([client])
+
+        panel.reset_view.on_click(lambda event: self.scene.frame([event.client]))
+
+        @panel.light.on_update
+        def _(event) -> None:
+            if event.client is None:
+                return
+            try:
+                self.light = flag("light rendering", event.target.value)
+            except ValueError:
+                panel.light.value = self.light
+                return
+            self._apply_light(self.light)
+
+        @self.window.on_update
+        def _(event) -> None:
+            if event.client is None:
+                return
+            if event.target.value not in WINDOW_LABELS:
+                self.window.value = f"{self.loop.window_s:g} s"
+                return
+            inbox.put("window_s", WINDOW_LABELS[event.target.value])
+
+        @panel.save_scenario.on_click
+        def _(event) -> None:
+            s = self.loop.settings
+            text = scenario_yaml(saved_scenario(s, load_scenario(s.mode).duration))
+            event.client.send_file_download(f"l1arm-{s.mode}-{s.robot}.yaml", text.encode())
+
+        panel.download.on_click(lambda event: inbox.command(f"download:{event.client.client_id}"))
+        for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),
+                                       ("Step one period", "arrowright", "step")):
+            handle = self.server.gui.add_command(label, hotkey=hotkey)
+            handle.on_trigger(lambda _, c=command: inbox.command(c))
 
     @property
     def port(self) -> int:

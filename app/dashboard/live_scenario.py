@@ -29,7 +29,8 @@ def scenario_for(settings: Settings) -> Scenario:
         "base_motion": replace(sc.base_motion, enabled=s.base_motion),
     }
     if sc.reference.type == "switching-task":
-        changes["switching"] = replace(sc.switching, f_cr=s.f_cr, v_cr=s.v_cr)
+        changes["switching"] = replace(sc.switching, f_cr=s.f_cr, v_cr=s.v_cr, hysteresis=s.hysteresis,
+                                       min_dwell=s.min_dwell)
     if sc.reference.type == "step":
         changes["reference"] = replace(sc.reference, alpha=s.alpha)
     return replace(sc, **changes)

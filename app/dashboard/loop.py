@@ -1,9 +1,10 @@
 """The simulation thread: it alone owns the Simulation and time.
 
-Each tick it applies the values the callbacks handed over, steps the simulation so that
-simulated time follows wall time × speed, and publishes: the scene at ~30 Hz, the plots at
-~10 Hz, the status line at ~4 Hz. A divergence or an exception pauses the run, keeps the last
-good state on screen, tells every client why, and waits for Reset; the server keeps serving.
+Each tick it applies the values the callbacks handed over (only the latest of each control), steps
+the simulation so that simulated time follows wall time × speed, and publishes: the scene at
+~30 Hz, the plots at ~5 Hz, the status at ~4 Hz. The real-time factor shown is the one measured
+over the last second. A divergence or an exception halts the run, keeps the last good state on
+screen and says why until Reset or a new task; the server keeps serving.
 """
 
 from __future__ import annotations
@@ -22,13 +23,17 @@ from .inbox import Inbox
 from .live_scenario import build_simulation
 from .params import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
+from .status import status_lines
 
 log = logging.getLogger("l1arm.dashboard")
 
 SCENE_HZ = 30.0
-PLOT_HZ = 10.0
+PLOT_HZ = 5.0
 STATUS_HZ = 4.0
-MAX_LAG_S = 0.25  # behind the wall clock by more than this: re-anchor and say so
+TICK_S = 1.0 / 120.0  # [s] the loop's period
+MAX_LAG_S = 2.0  # behind the wall clock by more than this (× speed): drop the lost time and say so
+RTF_WINDOW_S = 1.0  # [s] the real-time factor is measured over this much wall time
+RTF_WARN = 0.97  # measured / target below this raises the "cannot keep up" flag (3 %: one tick of jitter)
 
 
 class NullView:
@@ -36,10 +41,13 @@ class NullView:
 
     def robot_changed(self, sim, settings) -> None: ...
     def draw(self, snap: Snapshot) -> None: ...
-    def plot(self, buf: PlotBuffer, settings: Settings) -> None: ...
-    def status(self, text: str) -> None: ...
-    def notify(self, title: str, body: str, error: bool = False) -> None: ...
+    def plot(self, buf: PlotBuffer, settings: Settings, window_s: float) -> None: ...
+    def status(self, lines: list[str], paused: bool) -> None: ...
+    def notify(self, title: str, body: str, error: bool = False, client_id=None) -> None: ...
+    def clear_halt_notices(self) -> None: ...
     def settings_applied(self, settings: Settings) -> None: ...
+    def attached_applied(self, attached: bool) -> None: ...
+    def send_csv(self, client_id, text: str) -> None: ...
 
 
 class SimulationLoop:
@@ -50,10 +58,10 @@ class SimulationLoop:
         self.inbox = inbox
         self.view = view or NullView()
         self.paused = False
-        self.halted_reason = ""  # non-empty: diverged or raised; waits for Reset
-        self.warning = ""
-        self.real_time_factor = 1.0
+        self.halted_reason = ""  # non-empty: diverged or raised; waits for Reset or a new task
+        self.real_time_factor = 1.0  # measured over the last RTF_WINDOW_S, relative to the speed
         self.behind = False
+        self.window_s = 10.0  # [s] the plot window
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.ticks = 0
@@ -73,6 +81,7 @@ class SimulationLoop:
             self._thread.join(timeout=5)
 
     def _rebuild(self) -> None:
+        """A fresh run of the current settings (Reset, a new task or robot): it runs, unpaused."""
         robot = self._robots.get(self.settings.robot)
         if robot is None:
             robot = self._robots[self.settings.robot] = load_robot(self.settings.robot)
@@ -80,51 +89,87 @@ class SimulationLoop:
         self.plots = PlotBuffer(self.sim.robot.nv)
         self.good = self._snapshot()
         self.halted_reason = ""
+        self.paused = False
+        self.behind = False
+        self.view.clear_halt_notices()
         self._anchor()
         self.view.robot_changed(self.sim, self.settings)
+        self.view.attached_applied(True)
 
-    def _anchor(self) -> None:
+    def _anchor(self, sim_t: float | None = None) -> None:
+        """Simulated time follows the wall clock from now on, starting at ``sim_t`` (default: now)."""
         self._wall0 = time.perf_counter()
-        self._sim0 = self.sim.t
-        self._rtf_window: deque[tuple[float, float]] = deque(maxlen=64)
+        self._sim0 = self.sim.t if sim_t is None else sim_t
+        self._rtf_samples: deque[tuple[float, float]] = deque()
+        self.real_time_factor = 1.0
+
+    def target_time(self, now: float) -> float:
+        """[s] the simulated time the wall clock asks for now."""
+        return self._sim0 + (now - self._wall0) * self.settings.speed
 
     # -- the hand-over ----------------------------------------------------------------------
     def apply_pending(self) -> None:
         values, commands = self.inbox.take()
         wrist = values.pop("wrist", None)
         attached = values.pop("attached", None)
+        self.window_s = float(values.pop("window_s", self.window_s))
         if values:
             old = self.settings
+            if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
+                self._anchor(self.target_time(time.perf_counter()) if not self.paused else None)
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
                 self._rebuild()
             else:
-                self._apply_live(changed)
+                self._apply_live(changed, old)
             self.view.settings_applied(self.settings)
         task = self.sim.task
         if wrist is not None and self.settings.mode == "drag":
             task.set_wrist(np.asarray(wrist, dtype=float))
-        if attached is not None:
-            task.set_attached(bool(attached))
+        if attached is not None and task.set_attached(bool(attached)):
+            self.view.attached_applied(bool(attached))
         for cmd in commands:
-            if cmd == "reset":
-                self._rebuild()
-                self.paused = False
-                self.view.notify("Reset", "The simulation restarted from its initial state.")
-            elif cmd == "pause":
-                self.paused = True
-            elif cmd == "resume":
-                if not self.halted_reason:
-                    self.paused = False
-                    self._anchor()
-            elif cmd == "step":
-                if not self.halted_reason:
-                    self.paused = True
-                    self._guarded_steps(1)
-                    self._publish(force=True)
+            self._command(cmd)
 
-    def _apply_live(self, changed: set[str]) -> None:
+    def _command(self, cmd: str) -> None:
+        if cmd == "reset":
+            self._rebuild()
+            self.view.notify("Reset", "The simulation restarted from its initial state.")
+        elif cmd == "toggle":
+            self._resume() if self.paused else self._pause()
+        elif cmd == "pause":
+            self._pause()
+        elif cmd == "resume":
+            self._resume()
+        elif cmd == "step":
+            if self.halted_reason:
+                self._cannot_resume()
+            else:
+                self.paused = True
+                self._guarded_steps(1)
+                self.plots.maybe_add(self.sim)
+                self._publish(force=True)
+        elif cmd.startswith("download:"):
+            self.view.send_csv(cmd.split(":", 1)[1], self.plots.csv_text(self.window_s))
+
+    def _pause(self) -> None:
+        self.paused = True
+        self._publish(force=True)
+
+    def _resume(self) -> None:
+        if self.halted_reason:
+            self._cannot_resume()
+            return
+        self.paused = False
+        self._anchor()
+        self._publish(force=True)
+
+    def _cannot_resume(self) -> None:
+        self.view.notify("Cannot resume", f"The run halted ({self.halted_reason}). Press Reset or choose a task "
+                                          "to start a new run.")
+
+    def _apply_live(self, changed: set[str], old: Settings) -> None:
         s, sim = self.settings, self.sim
         if changed & {"log10_gamma", "omega_c", "regressor"}:
             sim.set_controller_config(sim.config.replace(gamma=s.gamma, omega_c=s.omega_c, regressor=s.regressor))
@@ -138,10 +183,10 @@ class SimulationLoop:
             sim.set_base_motion(s.base_motion)
         if changed & {"f_cr", "v_cr"}:
             sim.task.set_thresholds(s.f_cr, s.v_cr)
-        if "alpha" in changed:
-            sim.task.set_step_alpha(s.alpha)
-        if "speed" in changed:
-            self._anchor()
+        if "paper_rule" in changed and sim.supervisor is not None:
+            sim.supervisor.hysteresis, sim.supervisor.min_dwell = s.hysteresis, s.min_dwell
+        if "alpha" in changed and sim.task.set_step_alpha(s.alpha):
+            sim.divergence.reference_jumped(sim.t, abs(s.alpha - old.alpha))  # a command, not a divergence
 
     # -- stepping ---------------------------------------------------------------------------
     def _guarded_steps(self, count: int) -> int:
@@ -162,7 +207,7 @@ class SimulationLoop:
     def _halt(self, reason: str) -> None:
         self.paused = True
         self.halted_reason = reason
-        self.view.notify("Simulation paused", reason + " — the last good state is shown; press Reset.", error=True)
+        self.view.notify("Simulation halted", reason + " — the last good state is shown; press Reset.", error=True)
 
     def _snapshot(self) -> Snapshot:
         sim = self.sim
@@ -174,15 +219,13 @@ class SimulationLoop:
         self.apply_pending()
         if not self.paused:
             now = time.perf_counter()
-            target = self._sim0 + (now - self._wall0) * self.settings.speed
-            lag = target - self.sim.t
+            lag = self.target_time(now) - self.sim.t
             if lag > MAX_LAG_S * max(1.0, self.settings.speed):
                 self.behind = True
                 self._sim0, self._wall0 = self.sim.t, now  # re-anchor: drop the lost time, say so
                 lag = 0.0
             steps = int(lag / self.sim.dt)
             budget = time.perf_counter() + 0.5 / SCENE_HZ
-            dt = self.sim.dt
             while steps > 0 and not self.paused:
                 chunk = min(steps, 10)
                 done = self._guarded_steps(chunk)
@@ -190,15 +233,20 @@ class SimulationLoop:
                 self.plots.maybe_add(self.sim)
                 if done < chunk or time.perf_counter() > budget:
                     break
-            self._rtf_window.append((time.perf_counter(), self.sim.t))
-            if len(self._rtf_window) > 8:
-                (w0, s0), (w1, s1) = self._rtf_window[0], self._rtf_window[-1]
-                if w1 > w0:
-                    self.real_time_factor = (s1 - s0) / (w1 - w0) / self.settings.speed
-            if steps * dt < 0.05:
-                self.behind = self.behind and self.real_time_factor < 0.98
+            self._measure_rtf()
         self.ticks += 1
         self._publish()
+
+    def _measure_rtf(self) -> None:
+        now = time.perf_counter()
+        samples = self._rtf_samples
+        samples.append((now, self.sim.t))
+        while len(samples) > 2 and now - samples[1][0] >= RTF_WINDOW_S:
+            samples.popleft()
+        (w0, s0), (w1, s1) = samples[0], samples[-1]
+        if w1 - w0 >= 0.5 * RTF_WINDOW_S:
+            self.real_time_factor = (s1 - s0) / (w1 - w0) / self.settings.speed
+            self.behind = self.real_time_factor < RTF_WARN
 
     _next_scene = _next_plot = _next_status = 0.0
 
@@ -211,32 +259,18 @@ class SimulationLoop:
             self.view.draw(self.good)
         if force or now >= self._next_plot:
             self._next_plot = now + 1.0 / PLOT_HZ
-            self.view.plot(self.plots, self.settings)
+            self.view.plot(self.plots, self.settings, self.window_s)
         if force or now >= self._next_status:
             self._next_status = now + 1.0 / STATUS_HZ
-            self.view.status(self.status_text())
+            self.view.status(self.status_lines(), self.paused)
+
+    def status_lines(self) -> list[str]:
+        return status_lines(self)
 
     def status_text(self) -> str:
-        sim = self.sim
-        mode = sim.mode
-        mode_text = {"static": "static positioning", "follow": "command following",
-                     "init": "initialising (holding the start pose)"}.get(mode, "trajectory tracking")
-        parts = [f"**t = {sim.t:7.2f} s** · real-time factor {self.real_time_factor:4.2f}"
-                 f" at ×{self.settings.speed:g} · {mode_text}"]
-        sup = sim.supervisor
-        if sup is not None and sup.last_switch is not None:
-            w = sup.last_switch
-            parts.append(f"last switch {w.from_mode} → {w.to_mode} at {w.t:.2f} s ({w.reason})")
-        if self.halted_reason:
-            parts.append(f"⚠ PAUSED: {self.halted_reason}")
-        elif self.paused:
-            parts.append("paused")
-        if self.behind:
-            parts.append("⚠ cannot keep real time at this speed: simulated time is falling behind the clock")
-        return "  \n".join(parts)
+        return "  \n".join(self.status_lines())
 
     def run(self) -> None:
-        period = 1.0 / 120.0
         while not self._stop.is_set():
             t0 = time.perf_counter()
             try:
@@ -245,7 +279,7 @@ class SimulationLoop:
                 self.errors += 1
                 log.error("dashboard loop raised:\n%s", traceback.format_exc())
                 self._halt(f"the dashboard loop raised {type(exc).__name__}: {exc}")
-            wait = period - (time.perf_counter() - t0)
+            wait = TICK_S - (time.perf_counter() - t0)
             if wait > 0:
                 self.inbox.wake.wait(wait)
                 self.inbox.wake.clear()

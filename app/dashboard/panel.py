@@ -1,21 +1,39 @@
-"""The control panel: folders of widgets whose callbacks validate, clamp and hand values over."""
+"""The control panel: folders of widgets grouped by what they act on, shown only where they apply.
+
+Callbacks validate, clamp and hand values over (``Inbox``); whatever they refuse or correct is
+written back to the widget (the last good value), so no client keeps or spreads a refused value.
+"""
 
 from __future__ import annotations
 
-import numpy as np
-from viser import uplot
+import html
 
 from robots import robot_names
 
-from .params import MODE_LABELS, MODES, RANGES, RefusedValue, Settings, choose, clamp
+from .help import HELP_MD
+from .params import MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, Settings, choose, clamp, flag
+from .plot_buffer import WINDOWS_S
 
-COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
+STATUS_LINES = 3  # the status area always has this many lines, so the panel below never moves
+WINDOW_LABELS = {f"{w:g} s": w for w in WINDOWS_S}
 
 
 def _from_server(event) -> bool:
     """viser calls update callbacks synchronously when the server itself assigns a value (echoes of
-    settings already in force, clamping corrections): those must not be handed over again."""
+    settings already in force, corrections): those must not be handed over again."""
     return event.client is None
+
+
+def status_html(lines: list[str]) -> str:
+    """Exactly ``STATUS_LINES`` one-line rows in a box of fixed height (a long row is cut with …,
+    its whole text in the row's tooltip), so the panel below never moves."""
+    rows = [ln for ln in lines if ln][:STATUS_LINES]
+    rows += [""] * (STATUS_LINES - len(rows))
+    cells = "".join(
+        f'<div title="{html.escape(r)}" style="white-space:nowrap;overflow:hidden;text-overflow:ellipsis;'
+        f'height:1.5em;{"font-weight:600;" if i == 0 else ""}">{html.escape(r) or "&nbsp;"}</div>'
+        for i, r in enumerate(rows))
+    return f'<div style="height:{1.5 * STATUS_LINES}em;overflow:hidden;font-size:0.82em;padding:0 0.5em">{cells}</div>'
 
 
 class Panel:
@@ -24,200 +42,157 @@ class Panel:
         self.inbox = inbox
         self.refused = 0
         gui = server.gui
-        self.handles = {}
-        self.status = gui.add_markdown("starting…")
-        with gui.add_folder("What am I looking at?", expand_by_default=False):
-            gui.add_markdown(
-                "**Drag-to-command**: pull the arrows of the target at the end effector. The wrist (orange)"
-                " pulls the end effector through a spring, F = k_s (p_wrist − p_ee) (red line). Above F_cr the"
-                " supervisor switches to *command following* (qd from eq. 35); when force and speed fall below"
-                " F_cr and V_cr it returns to *static positioning*.  \n"
-                "Blue trail: end effector; orange trail: wrist. Plots: the last 10 s.  \n"
-                "Try a delay near 200 ms in the sinusoid, or `pd` against `l1`.")
+        self.handles: dict[str, object] = {}  # settings key -> widget
+        self.good: dict[str, object] = {}  # settings key -> the widget value last accepted
+        self.status = gui.add_html(status_html(["starting…"]))
         with gui.add_folder("Run"):
-            self.pause = gui.add_button("Pause")
-            self.resume = gui.add_button("Resume")
+            self.play = gui.add_button("Pause")
             self.step = gui.add_button("Step (one period)")
             self.reset = gui.add_button("Reset")
-            self.speed = self._slider("Speed ×", "speed", settings.speed)
-        with gui.add_folder("Mode"):
-            self.mode = gui.add_dropdown("Task", options=[MODE_LABELS[m] for m in MODES],
-                                         initial_value=MODE_LABELS[settings.mode])
+            self._add("speed", gui.add_dropdown("Speed", options=list(SPEED_LABELS.values()),
+                                                initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
+        with gui.add_folder("Task and robot"):
+            self._add("mode", gui.add_dropdown("Task", options=[MODE_LABELS[m] for m in MODES],
+                                               initial_value=MODE_LABELS[settings.mode]), MODE_LABELS[settings.mode])
+            self._add("robot", gui.add_dropdown("Robot", options=robot_names(), initial_value=settings.robot),
+                      settings.robot)
             self.alpha = self._slider("Step α [rad]", "alpha", settings.alpha)
         with gui.add_folder("Controller"):
-            self.controller_type = gui.add_dropdown("Controller", options=["l1", "pd", "reference-system"],
-                                                    initial_value=settings.controller_type)
-            self.log10_gamma = self._slider("log10 Γ", "log10_gamma", settings.log10_gamma)
+            self._add("controller_type", gui.add_dropdown("Controller", options=["l1", "pd", "reference-system"],
+                                                          initial_value=settings.controller_type),
+                      settings.controller_type)
+            self._slider("log10 Γ", "log10_gamma", settings.log10_gamma)
             self.gamma_text = gui.add_markdown(self._gamma_md(settings.log10_gamma))
-            self.omega_c = self._slider("ωc [rad/s]", "omega_c", settings.omega_c)
-            self.regressor = gui.add_dropdown("Regressor", options=["running-max", "instantaneous"],
-                                              initial_value=settings.regressor)
+            self._slider("ωc [rad/s]", "omega_c", settings.omega_c)
+            self._add("regressor", gui.add_dropdown("Regressor", options=["running-max", "instantaneous"],
+                                                    initial_value=settings.regressor), settings.regressor)
         with gui.add_folder("Disturbances"):
-            self.delay_ms = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
-            self.applies_to = gui.add_dropdown("Delay acts on", options=["adaptive", "total"],
-                                               initial_value=settings.applies_to)
-            self.noise = self._slider("Velocity noise [rad/s]", "noise", settings.noise)
-            self.base_motion = gui.add_checkbox("Base motion (eq. 30)", initial_value=settings.base_motion)
-        with gui.add_folder("Switching"):
-            self.f_cr = self._slider("F_cr [N]", "f_cr", settings.f_cr)
-            self.v_cr = self._slider("V_cr [m/s]", "v_cr", settings.v_cr)
-            self.robot = gui.add_dropdown("Robot", options=robot_names(), initial_value=settings.robot)
+            self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
+            self._add("applies_to", gui.add_dropdown("Delay acts on", options=["adaptive", "total"],
+                                                     initial_value=settings.applies_to), settings.applies_to)
+            self._slider("Velocity noise [rad/s]", "noise", settings.noise)
+            self._add("base_motion", gui.add_checkbox("Base motion (eq. 30)", initial_value=settings.base_motion),
+                      settings.base_motion)
+        self.switching = gui.add_folder("Switching (command following)")
+        with self.switching:
+            self._slider("F_cr [N]", "f_cr", settings.f_cr)
+            self._slider("V_cr [m/s]", "v_cr", settings.v_cr)
+            self._add("paper_rule", gui.add_checkbox("Paper's rule (no hysteresis)", initial_value=settings.paper_rule),
+                      settings.paper_rule)
+            self.rule_text = gui.add_markdown(self._rule_md(settings))
             self.attached = gui.add_checkbox("Wrist attached", initial_value=True)
-        self.plots_folder = gui.add_folder("Plots")
-        self.plots: dict[str, object] = {}
-        self._plot_n = None
+            self.good["attached"] = True
+        with gui.add_folder("View and export"):
+            self.reset_view = gui.add_button("Reset view")
+            self.light = gui.add_checkbox("Light rendering (no environment map or shadows)", initial_value=False)
+            self.save_scenario = gui.add_button("Save scenario (YAML for l1arm run)")
+            self.download = gui.add_button("Download data (CSV of the plot window)")
+        with gui.add_folder("Help", expand_by_default=False):
+            gui.add_markdown(HELP_MD)
         self._wire()
+        self.show_for(settings)
+
+    def _add(self, key, handle, good):
+        self.handles[key] = handle
+        self.good[key] = good
+        return handle
 
     def _slider(self, label, key, value):
         r = RANGES[key]
-        h = self.server.gui.add_slider(label, min=r.low, max=r.high, step=r.step, initial_value=value)
-        self.handles[key] = h
-        return h
+        return self._add(key, self.server.gui.add_slider(label, min=r.low, max=r.high, step=r.step,
+                                                         initial_value=value), value)
 
     @staticmethod
     def _gamma_md(log10_gamma: float) -> str:
         return f"Γ = {10.0 ** log10_gamma:.3g}"
 
-    # -- callbacks: validate, clamp, hand over ------------------------------------------------
+    @staticmethod
+    def _rule_md(s: Settings) -> str:
+        if s.paper_rule:
+            return "Follow above F_cr or V_cr; static below both (the paper's rule)."
+        k = 1.0 - s.hysteresis
+        return (f"Follow above F_cr or V_cr; static once |F| < {k * s.f_cr:.4g} N and |v_ee| < {k * s.v_cr:.4g} m/s"
+                f" ({s.hysteresis:.0%} hysteresis, ≥ {s.min_dwell:g} s in a mode).")
+
+    # -- callbacks: validate, clamp, hand over, write the accepted value back ----------------
     def _wire(self) -> None:
         for key, handle in self.handles.items():
-            self._wire_slider(key, handle)
+            self._wire_value(key, handle)
+        self._wire_value("attached", self.attached)
+        for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset")):
+            button.on_click(lambda _, c=command: self.inbox.command(c))
 
-        @self.mode.on_update
-        def _(event):
-            if _from_server(event):
-                return
-            label = event.target.value
-            mode = next((m for m in MODES if MODE_LABELS[m] == label), None)
-            self._hand_over("mode", mode, event)
+    def _validate(self, key, raw):
+        """(the settings value, the widget value) for a raw widget value; RefusedValue if refused."""
+        if key in RANGES:
+            v = clamp(key, raw)
+            return v, v
+        if key in ("base_motion", "paper_rule", "attached"):
+            v = flag(key, raw)
+            return v, v
+        if key == "mode":
+            mode = next((m for m in MODES if MODE_LABELS[m] == raw), None)
+            return choose("mode", mode), raw
+        if key == "speed":
+            return {v: k for k, v in SPEED_LABELS.items()}[choose("speed", raw)], raw
+        v = choose(key, raw)
+        return v, v
 
-        for key, handle in (("controller_type", self.controller_type), ("regressor", self.regressor),
-                            ("applies_to", self.applies_to), ("robot", self.robot)):
-            self._wire_choice(key, handle)
-
-        @self.base_motion.on_update
-        def _(event):
-            if _from_server(event):
-                return
-            self.inbox.put("base_motion", bool(event.target.value))
-
-        @self.attached.on_update
-        def _(event):
-            if _from_server(event):
-                return
-            self.inbox.put("attached", bool(event.target.value))
-
-        self.pause.on_click(lambda _: self.inbox.command("pause"))
-        self.resume.on_click(lambda _: self.inbox.command("resume"))
-        self.step.on_click(lambda _: self.inbox.command("step"))
-        self.reset.on_click(lambda _: self.inbox.command("reset"))
-
-    def _wire_slider(self, key, handle) -> None:
+    def _wire_value(self, key, handle) -> None:
         @handle.on_update
         def _(event):
             if _from_server(event):
                 return
             raw = event.target.value
-            value = self._accept(key, raw, clamp, event)
-            if value is None:
+            try:
+                value, shown = self._validate(key, raw)
+            except RefusedValue as exc:
+                self.refused += 1
+                handle.value = self.good[key]  # the last good value, on every client
+                self._notify_refused(event, str(exc))
                 return
-            if value != raw:
-                handle.value = value  # viser does not clamp: correct every client's widget
+            if not (type(shown) is type(raw) and shown == raw):
+                handle.value = shown  # viser does not clamp: correct every client's widget
+            self.good[key] = shown
             if key == "log10_gamma":
                 self.gamma_text.content = self._gamma_md(value)
             self.inbox.put(key, value)
 
-    def _wire_choice(self, key, handle) -> None:
-        @handle.on_update
-        def _(event):
-            if _from_server(event):
-                return
-            self._hand_over(key, event.target.value, event)
-
-    def _hand_over(self, key, value, event=None) -> None:
-        value = self._accept(key, value, choose, event)
-        if value is not None:
-            self.inbox.put(key, value)
-
-    def _accept(self, key, value, validate, event):
-        """``validate(key, value)``, or None after telling the browser why the value was refused."""
-        try:
-            return validate(key, value)
-        except RefusedValue as exc:
-            self.refused += 1
-            self._notify_refused(event, str(exc))
-            return None
-
     def _notify_refused(self, event, message: str) -> None:
-        clients = [event.client] if event is not None and getattr(event, "client", None) is not None else \
+        clients = [event.client] if getattr(event, "client", None) is not None else \
             list(self.server.get_clients().values())
         for c in clients:
             c.add_notification("Value refused", message, auto_close_seconds=4.0, color="yellow")
 
+    # -- the simulation thread's side -------------------------------------------------------------
     def settings_applied(self, s: Settings) -> None:
         """Keep every client's widgets on the values in force (several browsers drive one simulation)."""
         for key, handle in self.handles.items():
             v = getattr(s, key)
-            if handle.value != v:
-                handle.value = v
-        if self.mode.value != MODE_LABELS[s.mode]:
-            self.mode.value = MODE_LABELS[s.mode]
-        for key in ("controller_type", "regressor", "applies_to", "robot"):
-            h = getattr(self, key)
-            if h.value != getattr(s, key):
-                h.value = getattr(s, key)
+            shown = MODE_LABELS[v] if key == "mode" else SPEED_LABELS[v] if key == "speed" else v
+            self.good[key] = shown
+            if handle.value != shown:
+                handle.value = shown
+        self.rule_text.content = self._rule_md(s)
+        self.show_for(s)
 
-    # -- live plots (uPlot) -------------------------------------------------------------------
-    def build_plots(self, n: int) -> None:
-        if self._plot_n == n:
-            return
-        for h in self.plots.values():
-            h.remove()
-        self.plots = {}
-        gui = self.server.gui
-        x = np.zeros(2)
-        axes = (uplot.Axis(label="t [s]"), uplot.Axis())
-        scales = {"x": uplot.Scale(time=False, auto=True)}  # seconds, not dates
-        with self.plots_folder:
-            series = [uplot.Series(label="t [s]")]
-            for j in range(n):
-                series.append(uplot.Series(label=f"q{j + 1}", stroke=COLORS[j % 7], width=1.5))
-                series.append(uplot.Series(label=f"q{j + 1}d", stroke=COLORS[j % 7], width=1.0, dash=[6, 4]))
-            self.plots["q"] = gui.add_uplot(tuple([x] * (1 + 2 * n)), tuple(series), title="q (solid) vs qd (dashed) [rad]",
-                                            axes=axes, scales=scales, aspect=1.6)
-            series = [uplot.Series(label="t [s]")] + [uplot.Series(label=f"u{j + 1}", stroke=COLORS[j % 7], width=1.2)
-                                                       for j in range(n)]
-            self.plots["u"] = gui.add_uplot(tuple([x] * (1 + n)), tuple(series), title="adaptive torque u [N m]",
-                                            axes=axes, scales=scales, aspect=1.6)
-            series = [uplot.Series(label="t [s]"),
-                      uplot.Series(label="|F| [N]", stroke="#d62728", width=1.5),
-                      uplot.Series(label="F_cr", stroke="#d62728", width=1.0, dash=[4, 4]),
-                      uplot.Series(label="|v_ee| [m/s]", stroke="#1f77b4", width=1.5),
-                      uplot.Series(label="V_cr", stroke="#1f77b4", width=1.0, dash=[4, 4])]
-            self.plots["force"] = gui.add_uplot(tuple([x] * 5), tuple(series), title="force and end-effector speed",
-                                                axes=axes, scales=scales, aspect=1.6)
-            series = [uplot.Series(label="t [s]")] + [uplot.Series(label=f"r̃{j + 1}", stroke=COLORS[j % 7], width=1.2)
-                                                       for j in range(n)]
-            self.plots["r_tilde"] = gui.add_uplot(tuple([x] * (1 + n)), tuple(series), title="prediction error r̃",
-                                                  axes=axes, scales=scales, aspect=1.6)
-        self._plot_n = n
+    def show_for(self, s: Settings) -> None:
+        """Show only the controls that act in the chosen task."""
+        self.alpha.visible = s.mode == "step"
+        self.switching.visible = s.mode in ("drag", "switching")
+        self.attached.visible = s.mode == "drag"
 
-    def plot(self, buf, settings: Settings) -> None:
-        a = buf.arrays()
-        t = a["t"]
-        if len(t) < 2 or not self.plots:
-            return
-        n = a["q"].shape[1]
-        with self.server.atomic():
-            cols = [t]
-            for j in range(n):
-                cols += [a["q"][:, j], a["qd"][:, j]]
-            self.plots["q"].data = tuple(cols)
-            self.plots["u"].data = tuple([t] + [a["u"][:, j] for j in range(n)])
-            ones = np.ones_like(t)
-            self.plots["force"].data = (t, a["force"], settings.f_cr * ones, a["speed"], settings.v_cr * ones)
-            self.plots["r_tilde"].data = tuple([t] + [a["r_tilde"][:, j] for j in range(n)])
+    def set_attached(self, attached: bool) -> None:
+        self.good["attached"] = attached
+        if self.attached.value != attached:
+            self.attached.value = attached
 
-    def set_status(self, text: str) -> None:
+    def run_state(self, paused: bool) -> None:
+        label = "▶ Play" if paused else "❚❚ Pause"
+        if self.play.label != label:
+            self.play.label = label
+
+    def set_status(self, lines: list[str]) -> None:
+        text = status_html(lines)
         if self.status.content != text:
             self.status.content = text

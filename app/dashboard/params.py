@@ -37,12 +37,19 @@ RANGES: dict[str, Range] = {
     "noise": Range(0.0, 0.5, 0.01),  # [rad/s]
     "f_cr": Range(0.0, 1.0, 0.005),  # [N]
     "v_cr": Range(0.0, 1.0, 0.005),  # [m/s]
-    "speed": Range(0.1, 4.0, 0.1),  # simulated seconds per wall second
     "alpha": Range(-2.0, 2.0, 0.1),  # [rad]
 }
+#: speed = simulated seconds per wall second, chosen by its label
+SPEEDS: dict[str, float] = {"×1/8": 0.125, "×1/4": 0.25, "×1/2": 0.5, "×1": 1.0, "×2": 2.0, "×4": 4.0, "×8": 8.0}
+SPEED_LABELS = {v: k for k, v in SPEEDS.items()}
 CHOICES: dict[str, tuple[str, ...]] = {
     "mode": MODES, "controller_type": CONTROLLER_TYPES, "regressor": REGRESSORS, "applies_to": DELAY_TARGETS,
+    "speed": tuple(SPEEDS),
 }
+#: the dashboard's switching rule: leave following below (1 − h) × F_cr and V_cr, and stay in a mode
+#: at least DWELL_S; the paper's rule (h = 0, no dwell) is the "paper's rule" checkbox
+HYSTERESIS = 0.2
+DWELL_S = 0.2  # [s]
 
 
 class RefusedValue(AppError):
@@ -63,6 +70,13 @@ def clamp(name: str, value) -> float:
     if not math.isfinite(x):
         raise RefusedValue(name, value, f"a finite number in [{r.low:g}, {r.high:g}]")
     return min(max(x, r.low), r.high)
+
+
+def flag(name: str, value) -> bool:
+    """A checkbox value: a real bool (the string "false" is refused, not counted as True)."""
+    if not isinstance(value, bool):
+        raise RefusedValue(name, value, "true or false")
+    return value
 
 
 def choose(name: str, value) -> str:
@@ -89,10 +103,20 @@ class Settings:
     f_cr: float = 0.05
     v_cr: float = 0.05
     alpha: float = 1.0
+    paper_rule: bool = False  # True: the paper's switching rule (no hysteresis, no dwell)
     speed: float = 1.0
 
     def with_(self, **changes) -> "Settings":
         return replace(self, **changes)
+
+    @property
+    def hysteresis(self) -> float:
+        return 0.0 if self.paper_rule else HYSTERESIS
+
+    @property
+    def min_dwell(self) -> float:
+        """[s]"""
+        return 0.0 if self.paper_rule else DWELL_S
 
     @property
     def gamma(self) -> float:

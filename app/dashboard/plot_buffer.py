@@ -1,15 +1,22 @@
-"""What the views draw: a snapshot of the scene, and a sliding window of samples for the live plots."""
+"""What the views draw: a snapshot of the scene, and a bounded ring of samples for the live plots.
+
+The ring holds the longest plot window (``MAX_WINDOW_S``) at one sample per ``PLOT_SAMPLE_S`` of
+simulated time, whatever the run's length: the dashboard's live state never grows. What is sent
+to a browser is a window of it decimated to at most ``MAX_POINTS`` points, as float32.
+"""
 
 from __future__ import annotations
 
+import io
 import math
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
-PLOT_WINDOW_S = 10.0
-PLOT_SAMPLE_S = 0.02  # one plot point per 20 ms of simulated time
+WINDOWS_S = (5.0, 10.0, 30.0)  # the plot window choices [s]
+MAX_WINDOW_S = max(WINDOWS_S)
+PLOT_SAMPLE_S = 0.02  # [s] one ring sample per 20 ms of simulated time
+MAX_POINTS = 200  # points per series sent to a browser, whatever the window
 
 
 @dataclass
@@ -26,38 +33,67 @@ class Snapshot:
 
 
 class PlotBuffer:
-    """A sliding window of decimated samples for the live plots."""
+    """A fixed-size ring of decimated samples: t, q, qd, u, r̃ (n each), |F|, |v_ee|."""
 
     def __init__(self, n: int):
         self.n = n
-        size = int(PLOT_WINDOW_S / PLOT_SAMPLE_S)
-        self.t = deque(maxlen=size)
-        self.q = deque(maxlen=size)
-        self.qd = deque(maxlen=size)
-        self.u = deque(maxlen=size)
-        self.r_tilde = deque(maxlen=size)
-        self.force = deque(maxlen=size)
-        self.speed = deque(maxlen=size)
+        self.size = int(round(MAX_WINDOW_S / PLOT_SAMPLE_S))
+        self._cols = 1 + 4 * n + 2  # t | q | qd | u | r̃ | |F| | |v_ee|
+        self._ring = np.zeros((self.size, self._cols))
+        self._count = 0  # samples written so far (the ring keeps the last ``size``)
         self._next = -math.inf
+
+    def __len__(self) -> int:
+        return min(self._count, self.size)
 
     def maybe_add(self, sim) -> None:
         rec = sim.last
         if rec is None or rec.t < self._next:
             return
         self._next = rec.t + PLOT_SAMPLE_S
-        self.t.append(rec.t)
-        self.q.append(rec.q)
-        self.qd.append(rec.qd)
-        self.u.append(rec.u)
-        self.r_tilde.append(rec.r_tilde)
-        self.force.append(float(np.linalg.norm(sim.force)))
-        self.speed.append(sim.ee_speed)
+        n = self.n
+        row = self._ring[self._count % self.size]
+        row[0] = rec.t
+        row[1:1 + n] = rec.q
+        row[1 + n:1 + 2 * n] = rec.qd
+        row[1 + 2 * n:1 + 3 * n] = rec.u
+        row[1 + 3 * n:1 + 4 * n] = rec.r_tilde
+        f = sim.force
+        row[-2] = math.sqrt(float(f @ f))
+        row[-1] = sim.ee_speed
+        self._count += 1
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        k = len(self.t)
-        z = np.zeros((0, self.n))
-        return {"t": np.array(self.t), "q": np.array(self.q).reshape(k, self.n) if k else z,
-                "qd": np.array(self.qd).reshape(k, self.n) if k else z,
-                "u": np.array(self.u).reshape(k, self.n) if k else z,
-                "r_tilde": np.array(self.r_tilde).reshape(k, self.n) if k else z,
-                "force": np.array(self.force), "speed": np.array(self.speed)}
+    def _ordered(self) -> np.ndarray:
+        k = len(self)
+        if self._count <= self.size:
+            return self._ring[:k]
+        start = self._count % self.size
+        return np.concatenate((self._ring[start:], self._ring[:start]))
+
+    def window(self, window_s: float, max_points: int | None = MAX_POINTS) -> dict[str, np.ndarray]:
+        """The last ``window_s`` [s], every ``stride``-th sample so that at most ``max_points`` remain
+        (None: all), as float32 columns: t, q, qd, u, r_tilde (k × n), force, speed (k)."""
+        rows = self._ordered()
+        if len(rows):
+            rows = rows[rows[:, 0] >= rows[-1, 0] - window_s]
+        if max_points is not None and len(rows) > max_points:
+            stride = math.ceil(len(rows) / max_points)
+            rows = rows[::-1][::stride][::-1]  # keep the newest sample
+        n = self.n
+        a = rows.astype(np.float32)
+        return {"t": a[:, 0], "q": a[:, 1:1 + n], "qd": a[:, 1 + n:1 + 2 * n], "u": a[:, 1 + 2 * n:1 + 3 * n],
+                "r_tilde": a[:, 1 + 3 * n:1 + 4 * n], "force": a[:, -2], "speed": a[:, -1]}
+
+    def csv_text(self, window_s: float) -> str:
+        """The window at full ring resolution as CSV, one header line naming every column and unit."""
+        rows = self._ordered()
+        if len(rows):
+            rows = rows[rows[:, 0] >= rows[-1, 0] - window_s]
+        n = self.n
+        names = (["t [s]"] + [f"q{j + 1} [rad]" for j in range(n)] + [f"qd{j + 1} [rad]" for j in range(n)]
+                 + [f"u{j + 1} [N m]" for j in range(n)] + [f"r_tilde{j + 1} [rad/s]" for j in range(n)]
+                 + ["|F| [N]", "|v_ee| [m/s]"])
+        out = io.StringIO()
+        out.write(",".join(names) + "\n")
+        np.savetxt(out, rows, delimiter=",", fmt="%.9g")
+        return out.getvalue()

@@ -1,4 +1,5 @@
-"""The 3D scene: the arm from its Pinocchio visual model, the wrist target, the force, trails, a floor."""
+"""The 3D scene: the arm from its Pinocchio visual model, the wrist target and its gizmo, the
+force arrow with its |F| label, trails, a floor, and the camera framing of each robot."""
 
 from __future__ import annotations
 
@@ -8,7 +9,27 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.visualize import ViserVisualizer
 
-TRAIL_POINTS = 240  # ~8 s at 30 Hz
+TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
+TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
+FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
+FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
+ORANGE, RED, BLUE = (240, 160, 30), (220, 30, 30), (40, 120, 230)
+
+
+def reach_of(robot) -> float:
+    """[m] a length scale of the robot: 1.2 × the end effector's distance from the base at home."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
+    return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
+
+
+def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """(position, look_at) [m] that frame the robot's workspace from the front right, slightly above."""
+    reach = reach_of(robot)
+    look = np.array([0.0, 0.0, 0.35 * reach])
+    direction = np.array([1.0, -1.1, 0.65])
+    pos = look + 2.6 * reach * direction / np.linalg.norm(direction)
+    return tuple(pos.tolist()), tuple(look.tolist())
 
 
 class SceneView:
@@ -20,16 +41,21 @@ class SceneView:
         self._grid = None
         self._ee_trail: deque = deque(maxlen=TRAIL_POINTS)
         self._wrist_trail: deque = deque(maxlen=TRAIL_POINTS)
+        self._next_trail = 0.0
         self.gizmo = None
+        self.good_wrist: np.ndarray | None = None  # the last accepted gizmo position [m]
         self.drags = 0
+        self.reach = 0.5
         scene = server.scene
-        self.force_line = scene.add_line_segments("/force", points=np.zeros((1, 2, 3)), colors=(230, 40, 40),
-                                                  thickness=4.0, thickness_units="screen")
-        self.ee_trail = scene.add_line_segments("/trail/ee", points=np.zeros((1, 2, 3)), colors=(40, 120, 230),
+        self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
+                                            head_radius=0.01, head_length=0.02, visible=False)
+        self.force_label = scene.add_label("/force_label", "", visible=False, font_screen_scale=0.9)
+        self.ee_trail = scene.add_line_segments("/trail/ee", points=np.zeros((1, 2, 3)), colors=BLUE,
                                                 thickness=2.0, thickness_units="screen")
-        self.wrist_trail = scene.add_line_segments("/trail/wrist", points=np.zeros((1, 2, 3)),
-                                                   colors=(240, 160, 30), thickness=2.0, thickness_units="screen")
-        self.wrist_ball = scene.add_icosphere("/wrist_ball", radius=0.012, color=(240, 160, 30))
+        self.wrist_trail = scene.add_line_segments("/trail/wrist", points=np.zeros((1, 2, 3)), colors=ORANGE,
+                                                   thickness=2.0, thickness_units="screen")
+        self.wrist_ball = scene.add_icosphere("/wrist_ball", radius=0.03, color=ORANGE, opacity=0.55,
+                                              cast_shadow=False)
 
     # -- robot ------------------------------------------------------------------------------
     def set_robot(self, robot, mode: str, p_ee: np.ndarray) -> None:
@@ -39,42 +65,61 @@ class SceneView:
             vis.initViewer(viewer=self.server)
             vis.loadViewerModel(rootNodeName="/robot")
             self._vis, self._robot = vis, robot
-            reach = self._reach(robot)
+            self.reach = reach = reach_of(robot)
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
             if self._grid is not None:
                 self._grid.remove()
             self._grid = self.server.scene.add_grid("/floor", width=4 * reach, height=4 * reach,
                                                     cell_size=reach / 5, position=(0.0, 0.0, floor_z))
-            self.wrist_ball.radius = 0.03 * reach
-            self._gizmo_scale = 0.35 * reach
+            # bigger than any end-effector sphere of the catalog, so that it shows around it at rest
+            self.wrist_ball.radius = max(0.045, 0.07 * reach)
+            self._gizmo_scale = 0.45 * reach
+            self.force_arrow.shaft_radius = 0.008 * reach
+            self.force_arrow.head_radius = 0.02 * reach
+            self.force_arrow.head_length = 0.04 * reach
             # the wrist may be dragged anywhere within this box [m] (clamped on the server)
-            self.wrist_box = (np.array([-1.5 * reach, -1.5 * reach, floor_z]), np.array([1.5 * reach, 1.5 * reach, 2.0 * reach]))
+            self.wrist_box = (np.array([-1.5 * reach, -1.5 * reach, floor_z]),
+                              np.array([1.5 * reach, 1.5 * reach, 2.0 * reach]))
         self._ee_trail.clear()
         self._wrist_trail.clear()
         if self.gizmo is not None:
             self.gizmo.remove()
             self.gizmo = None
+        self.good_wrist = np.array(p_ee, dtype=float)
         if mode == "drag":
+            # drawn over the arm (no depth test), so that no arrow hides behind a link
             self.gizmo = self.server.scene.add_transform_controls(
-                "/wrist_target", scale=self._gizmo_scale, disable_rotations=True, position=tuple(p_ee))
+                "/wrist_target", scale=self._gizmo_scale, line_width=4.0, disable_rotations=True,
+                depth_test=False, position=tuple(p_ee))
+            self.gizmo.on_update(self._on_gizmo)
 
-            @self.gizmo.on_update
-            def _(event) -> None:  # validate, clamp, hand the position over; never step here
-                pos = np.asarray(event.target.position, dtype=float)
-                if pos.shape != (3,) or not np.all(np.isfinite(pos)):
-                    return
-                lo, hi = self.wrist_box
-                clamped = np.clip(pos, lo, hi)
-                if not np.array_equal(clamped, pos):
-                    event.target.position = tuple(clamped)  # put the gizmo back inside the box
-                self.drags += 1
-                self.inbox.put("wrist", clamped)
+    def _on_gizmo(self, event) -> None:
+        """Validate, clamp, hand the position over; a refused one puts the gizmo back. Never steps."""
+        try:
+            pos = np.asarray(event.target.position, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            pos = np.full(1, np.nan)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            event.target.position = tuple(self.good_wrist)  # every client's gizmo back to the last good one
+            return
+        lo, hi = self.wrist_box
+        clamped = np.clip(pos, lo, hi)
+        if not np.array_equal(clamped, pos):
+            event.target.position = tuple(clamped)  # put the gizmo back inside the box
+        self.good_wrist = clamped
+        self.drags += 1
+        self.inbox.put("wrist", clamped)
 
-    @staticmethod
-    def _reach(robot) -> float:
-        data = robot.model.createData()
-        pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
-        return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
+    def frame(self, clients) -> None:
+        """Point every given client's camera at the robot (on load, robot change and Reset view)."""
+        if self._robot is None:
+            return
+        pos, look = camera_pose(self._robot)
+        for client in clients:
+            with client.atomic():
+                client.camera.up_direction = (0.0, 0.0, 1.0)
+                client.camera.position = pos
+                client.camera.look_at = look
 
     def _remove_robot(self) -> None:
         if self._vis is None:
@@ -86,27 +131,43 @@ class SceneView:
         self._vis = None
 
     # -- per frame --------------------------------------------------------------------------
-    def draw(self, snap) -> None:
+    def draw(self, snap, now: float) -> None:
         if self._vis is None:
             return
+        trails = now >= self._next_trail
+        if trails:
+            self._next_trail = now + 1.0 / TRAIL_HZ
+            self._ee_trail.append(np.array(snap.p_ee, dtype=np.float32))
         with self.server.atomic():
             self._vis.display(snap.q_pin)
-            self._ee_trail.append(np.array(snap.p_ee))
-            self.ee_trail.points = _segments(self._ee_trail)
-            if snap.p_wrist is not None:
-                self.wrist_ball.visible = True
-                self.wrist_ball.position = tuple(snap.p_wrist)
-                self._wrist_trail.append(np.array(snap.p_wrist))
+            if trails:
+                self.ee_trail.points = _segments(self._ee_trail)
+            if snap.p_wrist is None:
+                self.wrist_ball.visible = self.force_arrow.visible = self.force_label.visible = False
+                return
+            self.wrist_ball.visible = True
+            self.wrist_ball.position = tuple(snap.p_wrist)
+            if trails:
+                self._wrist_trail.append(np.array(snap.p_wrist, dtype=np.float32))
                 self.wrist_trail.points = _segments(self._wrist_trail)
-                self.force_line.visible = snap.attached
-                self.force_line.points = np.array([[snap.p_ee, snap.p_wrist]])
-            else:
-                self.wrist_ball.visible = False
-                self.force_line.visible = False
+            self._draw_force(snap)
+
+    def _draw_force(self, snap) -> None:
+        f = np.asarray(snap.force, dtype=float)
+        size = float(np.linalg.norm(f))
+        shown = snap.attached and size > FORCE_SHOWN_N
+        self.force_arrow.visible = self.force_label.visible = shown
+        if not shown:
+            return
+        length = self.reach * FORCE_M_PER_N * size
+        tip = np.asarray(snap.p_ee) + f / size * max(length, 0.03 * self.reach)
+        self.force_arrow.points = np.array([[snap.p_ee, tip]], dtype=np.float32)
+        self.force_label.position = tuple(tip)
+        self.force_label.text = f"|F| = {size:.3f} N"
 
 
 def _segments(points: deque) -> np.ndarray:
-    p = np.array(points)
+    p = np.array(points, dtype=np.float32)
     if len(p) < 2:
-        return np.zeros((1, 2, 3))
+        return np.zeros((1, 2, 3), dtype=np.float32)
     return np.stack([p[:-1], p[1:]], axis=1)

@@ -19,14 +19,18 @@ def settings_from_args(robot: str | None, scenario: str) -> Settings:
     return Settings(mode=scenario, robot=robot or "paper-arm")
 
 
-def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: bool = False) -> int:
+def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: bool = False,
+          allowed_origins: tuple[str, ...] = ()) -> int:
     if not 0 < port < 65536:
         raise DashboardArgumentError(f"--port: expected 1..65535, got {port}")
+    for origin in allowed_origins:
+        if not origin.startswith(("http://", "https://")):
+            raise DashboardArgumentError(f"--allow-origin: expected http://HOST[:PORT] or https://..., got {quoted(origin)}")
     settings = settings_from_args(robot, scenario)
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     from .app import DashboardApp
 
-    app = DashboardApp(settings, host=host, port=port, test_mode=test_mode).start()
+    app = DashboardApp(settings, host=host, port=port, test_mode=test_mode, allowed_origins=allowed_origins).start()
     moved = "" if app.port == port else f" (port {port} was busy)"
     print(f"l1arm dashboard: serving {app.url}{moved} — Ctrl-C to stop", flush=True)
     try:

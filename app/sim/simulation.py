@@ -23,6 +23,7 @@ from robots import Kinematics, Plant, Robot, load_robot
 from .build import base_acceleration, initial_q, resolve_joint_spec
 from .command_following import CommandFollowingTask
 from .delay_line import DelayLine
+from .divergence import DivergenceMonitor
 from .results import RunResult, StepRecord, check_run_size
 from .tracking import TrackingTask
 
@@ -74,6 +75,7 @@ class Simulation:
         self.status = "ok"
         self.diverged_at = None
         self.reason = ""
+        self.divergence = DivergenceMonitor(sc.sim.divergence_bound)
         self._u_prev = np.zeros(n)
         self._zeros = np.zeros(n)
         self._sync_servo()
@@ -235,15 +237,18 @@ class Simulation:
             self.plant.set_servo(-self.config.a_m * self.config.lam, -self.config.a_m)
 
     def _diverged(self, e: np.ndarray, v: np.ndarray) -> bool:
-        """Divergence at the start of a period: a non-finite state or |q − qd|∞ past the bound."""
+        """Divergence at the start of a period: a non-finite state, or |q − qd|∞ past the bound
+        (widened for a while by a live reference jump: ``DivergenceMonitor``)."""
         err = float(np.abs(e).max())
-        bound = self.scenario.sim.divergence_bound
-        if err <= bound and math.isfinite(float(v @ v)):  # NaN fails every comparison
+        monitor = self.divergence
+        if err <= monitor.bound and math.isfinite(float(v @ v)):  # NaN fails every comparison
             return False
         if not self.plant.is_finite():
             self._diverge("the state is not finite")
+        elif monitor.exceeded(self.t, err) or not math.isfinite(float(v @ v)):
+            self._diverge(f"|q − qd|∞ = {err:.3g} rad exceeds the bound {monitor.limit:g} rad")
         else:
-            self._diverge(f"|q − qd|∞ = {err:.3g} rad exceeds the bound {bound:g} rad")
+            return False  # inside the bound a live reference jump widened
         return True
 
     def _diverge(self, reason: str) -> None:

@@ -1,0 +1,11 @@
+"""The panel's help text: what each colour and arrow is, and what F_cr and V_cr do."""
+
+HELP_MD = (
+    "**Arm**: the robot's own meshes. **Red ball**: the end effector; **blue trail**: its path.  \n"
+    "**Orange ball with arrows**: the wrist target — drag an arrow (drag-to-command task). "
+    "**Orange trail**: the wrist's path.  \n"
+    "**Red arrow**: the interaction force F = k_s (p_wrist − p_ee), length ∝ |F|, labelled with |F|.  \n"
+    "**F_cr, V_cr**: above either, the supervisor switches to *command following* (the arm follows the "
+    "wrist, qd from eq. 35); below both it returns to *static positioning* (qd held).  \n"
+    "Keys: **space** play/pause, **r** reset, **→** one step. Plots: solid measured, dashed wanted."
+)

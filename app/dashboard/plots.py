@@ -1,0 +1,131 @@
+"""The live plots: uPlot charts in a panel docked beside the 3D view, fed decimated windows.
+
+Each update sends at most ``MAX_POINTS`` float32 points per series (``PlotBuffer.window``). The y
+ranges are chosen here (rounded up to 1, 2 or 5 × 10^k and changed only when the data leave them
+or shrink far inside), so the ticks stay put and the top tick is never clipped; r̃ is drawn in a
+power-of-ten unit written in its title, so its ticks read as plain numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from viser import uplot
+
+COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
+PLOT_HEIGHT_PX = 250
+R_TILDE_TITLE = "prediction error r̃"
+
+
+def nice_ceiling(x: float) -> float:
+    """The smallest 1, 2 or 5 × 10^k that is ≥ x (x > 0)."""
+    k = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * 10.0 ** k >= x * (1 - 1e-12):
+            return m * 10.0 ** k
+    return 10.0 ** (k + 1)
+
+
+def next_range(current: tuple[float, float] | None, lo: float, hi: float) -> tuple[float, float]:
+    """A symmetric-or-not y range holding [lo, hi] with 10 % headroom; ``current`` if it still fits
+    and is not over 4× too wide (so the axis does not move at every update)."""
+    span = max(hi - lo, abs(hi), abs(lo), 1e-12)
+    top = nice_ceiling(max(hi, 0.0) + 0.1 * span) if hi > 0 else 0.0
+    bottom = -nice_ceiling(max(-lo, 0.0) + 0.1 * span) if lo < 0 else 0.0
+    if top == bottom:
+        top = nice_ceiling(1e-12 + 0.1 * span)
+    if current is not None:
+        c_lo, c_hi = current
+        fits = c_lo <= lo and hi <= c_hi
+        if fits and (c_hi - c_lo) <= 4.0 * (top - bottom):
+            return current
+    return (bottom, top)
+
+
+def _series(label, color, width=1.5, dash=None):
+    s = uplot.Series(label=label, stroke=color, width=width)
+    if dash:
+        s["dash"] = dash
+    return s
+
+
+class PlotsView:
+    """The charts of one robot (n joints); ``update`` pushes a window of a ``PlotBuffer``."""
+
+    def __init__(self, server, container):
+        self.server = server
+        self.container = container  # the tab they live in
+        self.handles: dict[str, object] = {}
+        self.n: int | None = None
+        self._ranges: dict[str, tuple[float, float]] = {}
+        self._r_exp = 0
+        self.updates = 0
+
+    def build(self, n: int) -> None:
+        if self.n == n:
+            return
+        for h in self.handles.values():
+            h.remove()
+        self.handles, self._ranges, self._r_exp = {}, {}, 0
+        x = np.zeros(2, dtype=np.float32)
+        t = uplot.Series(label="t [s]")
+        q = [t]
+        for j in range(n):
+            q += [_series(f"q{j + 1}", COLORS[j % 7]), _series(f"qd{j + 1}", COLORS[j % 7], 1.0, [6, 4])]
+        charts = {
+            "q": ("q (solid) and qd (dashed) [rad]", q),
+            "u": ("adaptive torque u [N m]", [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)]),
+            "force": ("|F| [N] (red), |v_ee| [m/s] (blue); dashed: F_cr, V_cr",
+                      [t, _series("|F|", "#d62728"), _series("F_cr", "#d62728", 1.0, [4, 4]),
+                       _series("|v_ee|", "#1f77b4"), _series("V_cr", "#1f77b4", 1.0, [4, 4])]),
+            "r_tilde": (R_TILDE_TITLE + " [rad/s]",
+                        [t] + [_series(f"r̃{j + 1}", COLORS[j % 7], 1.2) for j in range(n)]),
+        }
+        with self.container:
+            for key, (title, series) in charts.items():
+                self.handles[key] = self.server.gui.add_uplot(
+                    tuple([x] * len(series)), tuple(series), title=title, height=PLOT_HEIGHT_PX,
+                    padding=(14, 18, 0, 0), legend=uplot.Legend(live=False),
+                    axes=(uplot.Axis(label="t [s]", size=36), uplot.Axis(size=58)),
+                    scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=False, range=(-1.0, 1.0))})
+        self.n = n
+
+    def _set_range(self, key: str, cols: list[np.ndarray]) -> None:
+        if not cols or not len(cols[0]):
+            return
+        lo = float(min(np.min(c) for c in cols))
+        hi = float(max(np.max(c) for c in cols))
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            return
+        new = next_range(self._ranges.get(key), lo, hi)
+        if new != self._ranges.get(key):
+            self._ranges[key] = new
+            self.handles[key].scales = {"x": uplot.Scale(time=False, auto=True),
+                                        "y": uplot.Scale(auto=False, range=new)}
+
+    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float) -> None:
+        t = win["t"]
+        if len(t) < 2 or not self.handles:
+            return
+        n = win["q"].shape[1]
+        q_cols = []
+        for j in range(n):
+            q_cols += [win["q"][:, j], win["qd"][:, j]]
+        u_cols = [win["u"][:, j] for j in range(n)]
+        ones = np.ones_like(t)
+        f_cols = [win["force"], np.float32(f_cr) * ones, win["speed"], np.float32(v_cr) * ones]
+        r = win["r_tilde"]
+        peak = float(np.max(np.abs(r))) if r.size else 0.0
+        exp = 3 * math.floor(math.log10(peak) / 3) if peak > 0 and math.isfinite(peak) else 0
+        if exp != self._r_exp:
+            self._r_exp = exp
+            self._ranges.pop("r_tilde", None)
+            unit = "rad/s" if exp == 0 else f"10^{exp} rad/s"
+            self.handles["r_tilde"].title = f"{R_TILDE_TITLE} [{unit}]"
+        r_cols = [(r[:, j] * np.float32(10.0 ** -exp)) for j in range(n)]
+        with self.server.atomic():
+            for key, cols in (("q", q_cols), ("u", u_cols), ("force", f_cols), ("r_tilde", r_cols)):
+                self._set_range(key, cols)
+                self.handles[key].data = tuple([t] + cols)
+        self.updates += 1

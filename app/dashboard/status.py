@@ -1,0 +1,37 @@
+"""The status lines: time to the millisecond, target and measured real-time factor, mode, warnings."""
+
+from __future__ import annotations
+
+from .params import SPEED_LABELS
+
+MODE_TEXT = {"static": "static positioning", "follow": "command following",
+             "init": "initialising (holding the start pose)"}
+
+
+def status_lines(loop) -> list[str]:
+    """Line 1: time and real time; line 2: mode and last switch; line 3: halted, paused or behind."""
+    sim, s = loop.sim, loop.settings
+    speed = SPEED_LABELS.get(s.speed, f"×{s.speed:g}")
+    if loop.paused:
+        rt = f"real time {speed} · paused"
+    else:
+        rt = f"real time {speed}, measured ×{loop.real_time_factor * s.speed:.2f}"
+    first = f"t = {sim.t:.3f} s · {rt}"
+    mode = MODE_TEXT.get(sim.mode, "trajectory tracking")
+    sup = sim.supervisor
+    if sup is not None and sup.last_switch is not None:
+        w = sup.last_switch
+        mode += f" · switched {w.from_mode} → {w.to_mode} at {w.t:.2f} s"
+        if w.to_mode == "follow":
+            mode += f" (|F| > {sup.f_cr:.4g} N or |v_ee| > {sup.v_cr:.4g} m/s)"
+        else:
+            k = 1.0 - sup.hysteresis
+            mode += f" (|F| < {k * sup.f_cr:.4g} N and |v_ee| < {k * sup.v_cr:.4g} m/s)"
+    third = ""
+    if loop.halted_reason:
+        third = f"⚠ HALTED: {loop.halted_reason}"
+    elif loop.behind and not loop.paused:
+        third = f"⚠ cannot keep up: measured ×{loop.real_time_factor * s.speed:.2f} < target {speed}"
+    elif loop.paused:
+        third = "paused — ▶ Play (space) resumes, → steps one period"
+    return [first, mode, third]
