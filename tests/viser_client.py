@@ -22,11 +22,12 @@ def free_port() -> int:
 
 
 class ViserTestClient:
-    def __init__(self, port: int):
-        self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["viser-v" + viser.__version__], max_size=None,
-                          open_timeout=10)
+    def __init__(self, port: int, origin: str | None = None, host: str = "127.0.0.1", **connect_args):
+        self.ws = connect(f"ws://{host}:{port}", subprotocols=["viser-v" + viser.__version__], max_size=None,
+                          open_timeout=10, origin=origin, **connect_args)
         self._dctx = zstandard.ZstdDecompressor()
         self.messages: list[dict] = []
+        self.bytes_received = 0  # [B] on the wire (compressed frames)
         self.send({"type": "ViewerCameraMessage", "wxyz": (1.0, 0.0, 0.0, 0.0), "position": (0.5, -0.5, 0.4),
                    "fov": 1.0, "near": 0.01, "far": 100.0, "image_height": 800, "image_width": 1280,
                    "look_at": (0.0, 0.0, 0.1), "up_direction": (0.0, 0.0, 1.0)})
@@ -53,6 +54,7 @@ class ViserTestClient:
             except TimeoutError:
                 break
             if isinstance(raw, bytes):
+                self.bytes_received += len(raw)
                 got += self._decode(raw)
         self.messages += got
         return got
@@ -70,6 +72,10 @@ class ViserTestClient:
 
     def gui_uuid(self, label: str) -> str:
         m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") == label)
+        return m["uuid"]
+
+    def gui_uuid_any(self, *labels: str) -> str:
+        m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") in labels)
         return m["uuid"]
 
     def set_gui(self, label: str, value) -> None:

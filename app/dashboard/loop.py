@@ -33,6 +33,7 @@ STATUS_HZ = 4.0
 TICK_S = 1.0 / 120.0  # [s] the loop's period
 MAX_LAG_S = 2.0  # behind the wall clock by more than this (× speed): drop the lost time and say so
 RTF_WINDOW_S = 1.0  # [s] the real-time factor is measured over this much wall time
+DELAY_RATE = 0.5  # [s of delay per simulated s] a delay slider's change is ramped in at this rate
 RTF_WARN = 0.97  # measured / target below this raises the "cannot keep up" flag (3 %: one tick of jitter)
 
 
@@ -86,6 +87,7 @@ class SimulationLoop:
         if robot is None:
             robot = self._robots[self.settings.robot] = load_robot(self.settings.robot)
         self.sim = build_simulation(self.settings, robot)
+        self._delay_goal = self.sim.delay_seconds  # [s] where the delay ramps to
         self.plots = PlotBuffer(self.sim.robot.nv)
         self.good = self._snapshot()
         self.halted_reason = ""
@@ -175,8 +177,12 @@ class SimulationLoop:
             sim.set_controller_config(sim.config.replace(gamma=s.gamma, omega_c=s.omega_c, regressor=s.regressor))
         if "controller_type" in changed:
             sim.set_controller_type(s.controller_type)
-        if changed & {"delay_ms", "applies_to"}:
-            sim.set_delay(s.delay_ms / 1000.0, s.applies_to)
+        if "applies_to" in changed:
+            sim.set_delay(sim.delay_seconds, s.applies_to)
+        if "delay_ms" in changed:
+            # ramped, not jumped: a jump of 200 ms replays the last 200 ms of commands at once, a kick
+            # that near the critical delay can start a divergence the same delay from Reset never has
+            self._delay_goal = s.delay_ms / 1000.0
         if "noise" in changed:
             sim.set_noise(s.noise)
         if "base_motion" in changed:
@@ -189,7 +195,15 @@ class SimulationLoop:
             sim.divergence.reference_jumped(sim.t, abs(s.alpha - old.alpha))  # a command, not a divergence
 
     # -- stepping ---------------------------------------------------------------------------
+    def _ramp_delay(self, seconds: float) -> None:
+        """Move the delay toward the slider's value by at most DELAY_RATE × ``seconds`` [s]."""
+        now, goal = self.sim.delay_seconds, self._delay_goal
+        if now != goal:
+            change = max(-DELAY_RATE * seconds, min(DELAY_RATE * seconds, goal - now))
+            self.sim.set_delay(goal if abs(goal - now) <= abs(change) else now + change)
+
     def _guarded_steps(self, count: int) -> int:
+        self._ramp_delay(count * self.sim.dt)
         done = 0
         try:
             for _ in range(count):

@@ -46,7 +46,7 @@ class Panel:
         self.good: dict[str, object] = {}  # settings key -> the widget value last accepted
         self.status = gui.add_html(status_html(["starting…"]))
         with gui.add_folder("Run"):
-            self.play = gui.add_button("Pause")
+            self.play = gui.add_button("❚❚ Pause")
             self.step = gui.add_button("Step (one period)")
             self.reset = gui.add_button("Reset")
             self._add("speed", gui.add_dropdown("Speed", options=list(SPEED_LABELS.values()),

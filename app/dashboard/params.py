@@ -46,10 +46,13 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "mode": MODES, "controller_type": CONTROLLER_TYPES, "regressor": REGRESSORS, "applies_to": DELAY_TARGETS,
     "speed": tuple(SPEEDS),
 }
-#: the dashboard's switching rule: leave following below (1 − h) × F_cr and V_cr, and stay in a mode
-#: at least DWELL_S; the paper's rule (h = 0, no dwell) is the "paper's rule" checkbox
-HYSTERESIS = 0.2
-DWELL_S = 0.2  # [s]
+#: the dashboard's switching rule: follow above F_cr or V_cr, leave following only below
+#: (1 − HYSTERESIS) × F_cr and V_cr, and stay in a mode at least DWELL_S. Measured on the paper arm
+#: (a wrist dragged at 0.5–2 cm/s for 15 s): the paper's rule (h = 0, no dwell) switches 20–33
+#: times, h = 0.5 still 11–18, h = 0.9 with a 0.5 s dwell once. The "paper's rule" checkbox
+#: restores h = 0 and no dwell.
+HYSTERESIS = 0.9
+DWELL_S = 0.5  # [s]
 
 
 class RefusedValue(AppError):

@@ -28,18 +28,17 @@ def nice_ceiling(x: float) -> float:
 
 
 def next_range(current: tuple[float, float] | None, lo: float, hi: float) -> tuple[float, float]:
-    """A symmetric-or-not y range holding [lo, hi] with 10 % headroom; ``current`` if it still fits
-    and is not over 4× too wide (so the axis does not move at every update)."""
-    span = max(hi - lo, abs(hi), abs(lo), 1e-12)
-    top = nice_ceiling(max(hi, 0.0) + 0.1 * span) if hi > 0 else 0.0
-    bottom = -nice_ceiling(max(-lo, 0.0) + 0.1 * span) if lo < 0 else 0.0
-    if top == bottom:
-        top = nice_ceiling(1e-12 + 0.1 * span)
+    """A y range holding [lo, hi] with some headroom, its ends on a grid of 1, 2 or 5 × 10^k (about
+    four ticks); ``current`` if it still holds the data and is not over 4× too wide (so the axis
+    does not move at every update)."""
+    span = max(hi - lo, 0.05 * max(abs(lo), abs(hi)), 1e-3)
     if current is not None:
         c_lo, c_hi = current
-        fits = c_lo <= lo and hi <= c_hi
-        if fits and (c_hi - c_lo) <= 4.0 * (top - bottom):
+        if c_lo <= lo and hi <= c_hi and (c_hi - c_lo) <= 4.0 * span * 1.3:
             return current
+    step = nice_ceiling(span / 4.0)
+    bottom = math.floor((lo - 0.08 * span) / step) * step
+    top = math.ceil((hi + 0.08 * span) / step) * step
     return (bottom, top)
 
 
