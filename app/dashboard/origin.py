@@ -69,7 +69,11 @@ class OriginPolicy:
         if request.headers.get("Upgrade", "").lower() != "websocket":
             return None
         port = connection.local_address[1] if connection.local_address else 0
-        why = self.refusal(request.headers.get("Host"), request.headers.get("Origin"), port)
+        hosts, origins = request.headers.get_all("Host"), request.headers.get_all("Origin")
+        if len(hosts) != 1 or len(origins) > 1:
+            why = "expected one Host header and at most one Origin header"
+        else:
+            why = self.refusal(hosts[0], origins[0] if origins else None, port)
         if why is None:
             return None
         self.refused += 1

@@ -1,0 +1,279 @@
+"""The dashboard's new controls and issue 11's dashboard items, against a real headless server."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+import yaml
+from websockets.exceptions import InvalidStatus
+
+from app.config import load_scenario, scenario_from_dict
+from app.dashboard.app import DashboardApp
+from app.dashboard.export import saved_scenario, scenario_yaml
+from app.dashboard.params import MODES, Settings
+from app.dashboard.plot_buffer import PlotBuffer
+from app.errors import DashboardArgumentError
+from tests.test_dashboard_defects import headless, run
+from tests.viser_client import ViserTestClient, free_port, wait_for
+
+PLAY = ("❚❚ Pause", "▶ Play")
+
+
+@pytest.fixture
+def dash():
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    yield app
+    app.stop()
+
+
+def _transfer(c: ViserTestClient, timeout: float = 10.0) -> tuple[str, bytes]:
+    start = c.until(lambda m: m.get("type") == "FileTransferStartDownload", timeout=timeout)
+    uuid, parts = start["transfer_uuid"], start["part_count"]
+    c.until(lambda m: sum(1 for x in c.messages if x.get("type") == "FileTransferPart"
+                          and x.get("transfer_uuid") == uuid) >= parts, timeout=timeout)
+    chunks = sorted((m["part_index"], m["content"]) for m in c.messages
+                    if m.get("type") == "FileTransferPart" and m.get("transfer_uuid") == uuid)
+    return start["filename"], b"".join(c for _, c in chunks)
+
+
+def test_play_pause_toggle_label_shows_the_state(dash):
+    """One Play/Pause button: a click pauses and its label becomes ▶ Play; another resumes (❚❚ Pause)."""
+    c = ViserTestClient(dash.port)
+    try:
+        uuid = c.gui_uuid_any(*PLAY)
+        c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
+        assert wait_for(lambda: dash.loop.paused and dash.panel.play.label == "▶ Play")
+        t = dash.loop.sim.t
+        c.pump(0.3)
+        assert dash.loop.sim.t == t
+        c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
+        assert wait_for(lambda: not dash.loop.paused and dash.panel.play.label == "❚❚ Pause")
+        assert wait_for(lambda: dash.loop.sim.t > t + 0.2)
+    finally:
+        c.close()
+
+
+def test_speed_choices_run_at_their_rate(dash):
+    """Speed ×4 makes simulated time run four times the wall clock; the choices are ×1/8 … ×8."""
+    c = ViserTestClient(dash.port)
+    try:
+        m = c.until(lambda m: m.get("props", {}).get("label") == "Speed")
+        assert m["props"]["options"] == ["×1/8", "×1/4", "×1/2", "×1", "×2", "×4", "×8"]
+        c.set_gui("Speed", "×4")
+        assert wait_for(lambda: dash.loop.settings.speed == 4.0)
+        t0, w0 = dash.loop.sim.t, time.monotonic()
+        c.pump(2.0)
+        rate = (dash.loop.sim.t - t0) / (time.monotonic() - w0)
+        assert 3.8 < rate < 4.2
+    finally:
+        c.close()
+
+
+def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash):
+    """space, r and → are registered commands (viser add_command); triggering them pauses, steps, resets."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        cmds = {m["props"]["hotkey"]: m["uuid"] for m in c.messages if m.get("type") == "RegisterCommandMessage"}
+        assert {"space", "R", "arrowright"} <= set(cmds)
+        c.send({"type": "CommandTriggerMessage", "uuid": cmds["space"]})
+        assert wait_for(lambda: dash.loop.paused)
+        t = dash.loop.sim.t
+        c.send({"type": "CommandTriggerMessage", "uuid": cmds["arrowright"]})
+        assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t + 0.001))
+        c.send({"type": "CommandTriggerMessage", "uuid": cmds["R"]})
+        assert wait_for(lambda: not dash.loop.paused and dash.loop.sim.t < t)
+    finally:
+        c.close()
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_saved_scenario_round_trips_through_the_strict_loader(mode):
+    """The saved YAML loads back into the same Scenario, with a finite duration (the drag demo's hour: 30 s)."""
+    s = Settings(mode=mode, robot="ur5", log10_gamma=6.0, omega_c=9.0, delay_ms=20.0, noise=0.01, alpha=-0.5)
+    sc = saved_scenario(s, load_scenario(mode).duration)
+    back = scenario_from_dict(yaml.safe_load(scenario_yaml(sc)), "saved.yaml")
+    assert back == sc
+    assert back.duration <= 60.0 and back.controller.gamma == pytest.approx(1e6) and back.delay.seconds == 0.02
+
+
+def test_save_scenario_downloads_yaml_that_l1arm_run_reproduces(dash, tmp_path, capsys):
+    """Save scenario sends a YAML file; `l1arm run FILE --json` runs it (exit 0) with the live settings."""
+    from app.cli import main
+
+    c = ViserTestClient(dash.port)
+    try:
+        c.set_gui("Task", "trajectory tracking: step")
+        c.set_gui("ωc [rad/s]", 9.0)
+        assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.settings.omega_c == 9.0)
+        c.click("Save scenario (YAML for l1arm run)")
+        name, content = _transfer(c)
+        assert name == "l1arm-step-paper-arm.yaml"
+        path = tmp_path / name
+        path.write_bytes(content)
+        assert yaml.safe_load(content)["controller"]["omega_c"] == 9.0
+        capsys.readouterr()
+        assert main(["run", str(path), "--set", "duration=2.0", "--json"]) == 0
+        assert '"status": "ok"' in capsys.readouterr().out
+    finally:
+        c.close()
+
+
+def test_download_data_sends_the_plot_window_as_csv(dash):
+    """Download data sends the shown window as CSV: a header naming columns and units, rows within the window."""
+    c = ViserTestClient(dash.port)
+    try:
+        assert wait_for(lambda: dash.loop.sim.t > 1.0)
+        c.click("Download data (CSV of the plot window)")
+        name, content = _transfer(c)
+        lines = content.decode().splitlines()
+        assert name.endswith(".csv") and lines[0].startswith("t [s],q1 [rad]") and len(lines) > 20
+        t = np.array([float(ln.split(",")[0]) for ln in lines[1:]])
+        assert np.all(np.diff(t) > 0) and t[-1] - t[0] <= 10.0
+    finally:
+        c.close()
+
+
+def test_plot_window_choice_changes_the_window_sent(dash):
+    """Plot window 5 s sends at most 5 s of samples."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.set_gui("Plot window", "5 s")
+        assert wait_for(lambda: dash.loop.window_s == 5.0)
+        assert wait_for(lambda: dash.loop.sim.t > 7.0, timeout=15)
+        win = dash.loop.plots.window(dash.loop.window_s)
+        assert win["t"][-1] - win["t"][0] <= 5.0 and len(win["t"]) <= 200
+    finally:
+        c.close()
+
+
+def test_live_log_is_bounded_in_drag_mode():
+    """The default (drag) mode keeps no growing log: the plot ring stays at its size, nothing grows with time."""
+    import tracemalloc
+
+    loop = headless()
+    run(loop, 40.0)
+    tracemalloc.start()
+    before = tracemalloc.take_snapshot()
+    run(loop, 60.0)
+    grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(before, "filename") if s.size_diff > 0)
+    tracemalloc.stop()
+    assert len(loop.plots) == loop.plots.size == PlotBuffer(3).size
+    assert grown < 200_000, f"{grown} B grew in 60 simulated s"
+
+
+def test_refused_values_are_written_back_to_every_widget(dash):
+    """NaN, ±inf, the string "false" for a checkbox, and a NaN or 4-vector wrist: each is refused, and the
+    last good value is written back to the widget (or gizmo) of every client."""
+    a, b = ViserTestClient(dash.port), ViserTestClient(dash.port)
+    try:
+        b.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        uuid = b.gui_uuid("ωc [rad/s]")
+        for bad in (math.nan, math.inf, -math.inf):
+            a.set_gui("ωc [rad/s]", bad)
+            b.until(lambda m: m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid
+                    and m["updates"].get("value") == 12.0)
+            b.messages.clear()
+        assert dash.panel.handles["omega_c"].value == 12.0 and dash.loop.sim.config.omega_c == 12.0
+        a.set_gui("Base motion (eq. 30)", "false")
+        assert wait_for(lambda: dash.panel.handles["base_motion"].value is False)
+        assert dash.loop.settings.base_motion is False
+        assert wait_for(lambda: dash.loop.sim.mode == "static", timeout=15)
+        good = np.array(dash.scene.gizmo.position)
+        for bad in ((math.nan, 0.0, 0.0), (0.1, 0.2, 0.3, 0.4)):
+            a.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target", "wxyz": (1.0, 0.0, 0.0, 0.0),
+                    "position": bad, "owner": ""})
+            assert wait_for(lambda: np.allclose(np.asarray(dash.scene.gizmo.position, dtype=float), good))
+        assert np.all(np.isfinite(dash.loop.sim.wrist_position()))
+    finally:
+        a.close()
+        b.close()
+
+
+def test_speed_and_slider_floods_do_not_starve_the_simulation(dash):
+    """60 Speed and ωc updates a second for 4 s: simulated time keeps the wall clock, the status says it's measured."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        speed, omega = c.gui_uuid("Speed"), c.gui_uuid("ωc [rad/s]")
+        t0, w0 = dash.loop.sim.t, time.monotonic()
+        k = 0
+        while time.monotonic() - w0 < 4.0:
+            c.send({"type": "GuiUpdateMessage", "uuid": speed, "updates": {"value": "×1"}})
+            c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 10.0 + (k % 20) * 0.5}})
+            k += 1
+            c.pump(1.0 / 60.0)
+        rate = (dash.loop.sim.t - t0) / (time.monotonic() - w0)
+        assert rate > 0.95, rate
+        assert dash.loop.real_time_factor > 0.95 and "measured ×" in dash.loop.status_text()
+    finally:
+        c.close()
+
+
+def test_unbindable_host_is_a_one_line_error_within_seconds(capsys):
+    """`l1arm dashboard --host 999.1.1.1` (and an address not of this machine) exits 2 with one line, fast."""
+    from app.cli import main
+
+    for host in ("999.1.1.1", "192.0.2.1"):
+        t0 = time.monotonic()
+        assert main(["dashboard", "--host", host]) == 2
+        assert time.monotonic() - t0 < 5.0
+        err = capsys.readouterr().err
+        assert "--host" in err and err.count("\n") == 1
+    with pytest.raises(DashboardArgumentError):
+        DashboardApp(Settings(), host="999.1.1.1", port=free_port())
+
+
+def _raw_handshake(port: int, host_header: str) -> str:
+    """The status line of a websocket upgrade request sent by hand with the given Host header."""
+    import socket
+
+    import viser
+
+    with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+        s.sendall((f"GET / HTTP/1.1\r\nHost: {host_header}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                   "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+                   f"Sec-WebSocket-Protocol: viser-v{viser.__version__}\r\n\r\n").encode())
+        return s.recv(200).decode(errors="replace")
+
+
+def test_foreign_origin_handshake_is_refused(dash):
+    """A websocket handshake from another site's page (Origin) or naming another host (DNS rebinding) gets 403."""
+    for origin in ("http://evil.example", f"http://localhost:{dash.port + 1}"):
+        with pytest.raises(InvalidStatus) as exc:
+            ViserTestClient(dash.port, origin=origin)
+        assert exc.value.response.status_code == 403
+    assert _raw_handshake(dash.port, f"evil.example:{dash.port}").startswith("HTTP/1.1 403")
+    assert _raw_handshake(dash.port, f"127.0.0.1:{dash.port}").startswith("HTTP/1.1 101")
+    for origin in (f"http://127.0.0.1:{dash.port}", None):
+        c = ViserTestClient(dash.port, origin=origin)
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        c.close()
+    assert dash.origin_policy.refused == 3
+
+
+def test_allowed_origin_lets_a_proxied_dashboard_in():
+    """--allow-origin https://robots.example.org admits that origin (and still refuses others)."""
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True,
+                       allowed_origins=("https://robots.example.org",))
+    try:
+        c = ViserTestClient(app.port, origin="https://robots.example.org")
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        c.close()
+        with pytest.raises(InvalidStatus):
+            ViserTestClient(app.port, origin="https://evil.example")
+    finally:
+        app.stop()
+
+
+def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash):
+    """A 20 MB string sent to the Robot dropdown is refused; the notification quotes at most 80 characters of it."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.set_gui("Robot", "x" * 20_000_000)
+        m = c.until(lambda m: m.get("type") == "NotificationShowMessage" and "refused" in str(m).lower(), timeout=20)
+        assert len(m["props"]["body"]) < 300
+        assert dash.loop.settings.robot == "paper-arm"
+    finally:
+        c.close()
