@@ -26,11 +26,11 @@ def browser_page():
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
     with sync_api.sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path=CHROMIUM, headless=True,
-                                                   viewport={"width": 1280, "height": 800}, args=ARGS)
+                                                   viewport={"width": 1440, "height": 900}, args=ARGS)
         page = ctx.new_page()
         page.goto(app.url)
         page.wait_for_selector('canvas[data-engine^="three.js"]', timeout=30000)
-        page.get_by_text("Reset", exact=True).wait_for(timeout=30000)
+        page.get_by_text("Reset", exact=True).first.wait_for(timeout=30000)
         assert wait_for(lambda: len(app.server.get_clients()) > 0, timeout=15)
         yield app, page
         ctx.close()
@@ -48,6 +48,20 @@ def test_page_draws_canvas_and_panel(browser_page):
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / "dashboard.png"))
     assert (ARTIFACTS / "dashboard.png").stat().st_size > 20_000
+
+
+def test_q_and_u_plots_are_fully_visible_without_scrolling_at_1440x900(browser_page):
+    """At 1440×900 the q/qd and u charts lie wholly inside the viewport, beside a 3D view at least 500 px wide."""
+    app, page = browser_page
+    time.sleep(2.0)
+    for title in ("q (solid) and qd (dashed) [rad]", "adaptive torque u [N m]"):
+        box = page.get_by_text(title, exact=True).locator("xpath=ancestor::div[contains(@class,'uplot')][1]") \
+            .bounding_box()
+        assert box is not None, title
+        assert box["y"] >= 0 and box["y"] + box["height"] <= 900 and box["x"] + box["width"] <= 1440, (title, box)
+        assert box["height"] > 150
+    view = page.locator('canvas[data-engine^="three.js"]').bounding_box()
+    assert view["width"] >= 500 and view["height"] >= 800
 
 
 def _fill_slider(page, label: str, value: str) -> None:
@@ -78,7 +92,8 @@ def _project(camera, p_world, width, height):
 
 
 def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
-    """Dragging the wrist gizmo's x arrow moves the target; the supervisor switches to following; the arm moves to it."""
+    """A real mouse drag of the wrist gizmo's x arrow moves the target, switches the mode to following (status too),
+    and the arm moves to it."""
     app, page = browser_page
     sim = app.loop.sim
     assert wait_for(lambda: app.loop.sim.mode == "static", timeout=20)
@@ -99,9 +114,10 @@ def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
     page.mouse.move(*ahead, steps=8)
     page.mouse.up()
     assert wait_for(lambda: app.scene.drags > drags, timeout=5)
+    assert wait_for(lambda: app.loop.sim.wrist_position()[0] - origin[0] > 0.01, timeout=5)  # moved along +x
     target = np.array(app.loop.sim.wrist_position())
-    assert target[0] - origin[0] > 0.01  # moved along +x
     assert wait_for(lambda: any(w.to_mode == "follow" for w in app.loop.sim.supervisor.log), timeout=5)
+    assert wait_for(lambda: "command following" in app.panel.status.content, timeout=5)
     assert wait_for(lambda: np.linalg.norm(app.loop.sim.ee_position - target) < 0.5 * np.linalg.norm(ee0 - target),
                     timeout=15)
     time.sleep(1.0)
@@ -109,8 +125,19 @@ def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
 
 
 def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
-    """With one browser attached and the scene and plots streaming, the real-time factor at 1× is ≥ 0.98."""
+    """With a browser attached and the scene and plots streaming, at 1× simulated time keeps the wall clock:
+    ≥ 0.98 of it over 5 s, the lag stays under 0.5 s, and the status raises no "cannot keep up" flag."""
     app, page = browser_page
-    time.sleep(4.0)
-    assert app.loop.real_time_factor >= 0.98
-    assert not app.loop.behind
+    loop = app.loop
+    time.sleep(2.0)
+    t0, w0 = loop.sim.t, time.perf_counter()
+    lags, factors = [], []
+    while time.perf_counter() - w0 < 5.0:
+        time.sleep(0.25)
+        lags.append(loop.target_time(time.perf_counter()) - loop.sim.t)
+        factors.append(loop.real_time_factor)
+    rate = (loop.sim.t - t0) / (time.perf_counter() - w0)
+    print(f"real-time factor over 5 s {rate:.3f}; 1 s factors {min(factors):.3f}..{max(factors):.3f}; "
+          f"max lag {max(lags) * 1000:.0f} ms")
+    assert rate >= 0.98 and max(lags) < 0.5  # the shown state is well within a second of the clock
+    assert not loop.behind

@@ -1,4 +1,8 @@
-"""Soak: a few minutes of random slider changes, choices, buttons and drags against a live dashboard."""
+"""Soak: the default (drag) mode under a flood of random slider values, choices, buttons and drags.
+
+CI runs it for ``L1ARM_SOAK_SECONDS`` (default 60 s); by hand, ``L1ARM_SOAK_SECONDS=600`` gives the
+10-minute run. Memory is measured after a warm-up (robots loaded, rings full) and at the end.
+"""
 
 import math
 import os
@@ -9,15 +13,17 @@ import numpy as np
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import MODE_LABELS, RANGES, Settings
+from app.dashboard.params import MODE_LABELS, RANGES, SPEEDS, Settings
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
-SOAK_SECONDS = float(os.environ.get("L1ARM_SOAK_SECONDS", "120"))
+SOAK_SECONDS = float(os.environ.get("L1ARM_SOAK_SECONDS", "60"))
+RSS_GROWTH_BOUND_MB = 40.0  # after warm-up; a leak of one record per period would pass this in minutes
 SLIDERS = {"log10 Γ": "log10_gamma", "ωc [rad/s]": "omega_c", "Delay [ms]": "delay_ms",
-           "Velocity noise [rad/s]": "noise", "F_cr [N]": "f_cr", "V_cr [m/s]": "v_cr", "Speed ×": "speed",
-           "Step α [rad]": "alpha"}
+           "Velocity noise [rad/s]": "noise", "F_cr [N]": "f_cr", "V_cr [m/s]": "v_cr", "Step α [rad]": "alpha"}
 CHOICES = {"Controller": ["l1", "pd", "reference-system"], "Regressor": ["running-max", "instantaneous"],
-           "Delay acts on": ["adaptive", "total"], "Task": list(MODE_LABELS.values())}
+           "Delay acts on": ["adaptive", "total"], "Speed": list(SPEEDS) + ["×1000", 3],
+           "Plot window": ["5 s", "10 s", "30 s", "1 h"]}
+BUTTONS = ["Reset", "Step (one period)", "Reset view", "Download data (CSV of the plot window)"]
 
 
 def _rss_mb() -> float:
@@ -29,56 +35,63 @@ def _rss_mb() -> float:
 
 
 @pytest.mark.soak
-def test_random_use_for_minutes_keeps_serving_with_bounded_memory():
-    """Random input for minutes: no exception in the simulation thread, the server serves, memory stays bounded."""
+def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
+    """Drag mode, random input ~20/s (values out of range, NaN, inf, wrong types, drags, buttons) and a rare
+    task change: no exception in the simulation thread, the server serves, RSS grows less than the bound."""
     rng = random.Random(0)
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
     c = ViserTestClient(app.port)
     try:
         c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        uuids = {label: c.gui_uuid(label) for label in list(SLIDERS) + list(CHOICES) + ["Reset", "Pause", "Resume",
-                                                                                      "Step (one period)", "Robot"]}
+        labels = list(SLIDERS) + list(CHOICES) + BUTTONS + ["Task", "Robot", "Base motion (eq. 30)"]
+        uuids = {label: c.gui_uuid(label) for label in labels}
+        uuids["play"] = c.gui_uuid_any("❚❚ Pause", "▶ Play")
         start = time.monotonic()
+        warm = min(15.0, SOAK_SECONDS / 4)
         rss_warm = None
         actions = 0
         while time.monotonic() - start < SOAK_SECONDS:
-            if rss_warm is None and time.monotonic() - start > min(20.0, SOAK_SECONDS / 3):
+            if rss_warm is None and time.monotonic() - start > warm:
                 rss_warm = _rss_mb()
             r = rng.random()
             if r < 0.45:
                 label = rng.choice(list(SLIDERS))
                 lim = RANGES[SLIDERS[label]]
-                value = rng.choice([rng.uniform(lim.low, lim.high), lim.high * 10, -1e9, math.nan, math.inf])
+                value = rng.choice([rng.uniform(lim.low, lim.high), lim.high * 10, -1e9, math.nan, math.inf, "x"])
                 c.send({"type": "GuiUpdateMessage", "uuid": uuids[label], "updates": {"value": value}})
             elif r < 0.6:
                 label = rng.choice(list(CHOICES))
                 c.send({"type": "GuiUpdateMessage", "uuid": uuids[label],
                         "updates": {"value": rng.choice(CHOICES[label])}})
+            elif r < 0.61:  # rarely leave the default mode, and come back at once
+                c.send({"type": "GuiUpdateMessage", "uuid": uuids["Task"],
+                        "updates": {"value": rng.choice(list(MODE_LABELS.values()))}})
+                c.send({"type": "GuiUpdateMessage", "uuid": uuids["Task"], "updates": {"value": MODE_LABELS["drag"]}})
             elif r < 0.62:
-                c.send({"type": "GuiUpdateMessage", "uuid": uuids["Robot"],
-                        "updates": {"value": rng.choice(["paper-arm", "paper-arm", "ur5", "panda", "/etc/passwd"])}})
-            elif r < 0.7:
-                label = rng.choice(["Reset", "Pause", "Resume", "Resume", "Step (one period)"])
+                c.send({"type": "GuiUpdateMessage", "uuid": uuids["Base motion (eq. 30)"],
+                        "updates": {"value": rng.choice([True, False, "false", 1])}})
+            elif r < 0.66:
+                label = rng.choice(BUTTONS + ["play"])
                 c.send({"type": "GuiUpdateMessage", "uuid": uuids[label], "updates": {"value": True}})
             else:
-                p = np.array([rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.2, 0.7)])
+                p = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.2, 0.7)]
+                p = rng.choice([p, p, p, [math.nan, 0.0, 0.0], p + [1.0]])
                 c.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target",
-                        "wxyz": (1.0, 0.0, 0.0, 0.0), "position": tuple(p.tolist()), "owner": ""})
+                        "wxyz": (1.0, 0.0, 0.0, 0.0), "position": tuple(p), "owner": ""})
             actions += 1
             c.pump(0.05)
             c.messages.clear()
         rss_end = _rss_mb()
+        print(f"soak {SOAK_SECONDS:.0f} s, {actions} actions: RSS {rss_warm:.1f} MB after warm-up, {rss_end:.1f} MB at the end")
         assert app.loop.errors == 0
-        assert actions > 100
-        # the server still serves a fresh client, and Reset still recovers the run
-        d = ViserTestClient(app.port)
+        assert actions > 10 * SOAK_SECONDS
+        d = ViserTestClient(app.port)  # the server still serves a fresh client, and Reset still recovers the run
         d.until(lambda m: m.get("type") == "ReplayDoneMessage")
         d.click("Reset")
-        d.click("Resume")
         t0 = app.loop.sim.t
         assert wait_for(lambda: app.loop.sim.t > t0 + 0.2 or app.loop.sim.t < t0, timeout=15)
         d.close()
-        assert rss_end - rss_warm < 200.0, f"RSS grew from {rss_warm:.0f} MB to {rss_end:.0f} MB"
+        assert rss_end - rss_warm < RSS_GROWTH_BOUND_MB, f"RSS grew from {rss_warm:.0f} MB to {rss_end:.0f} MB"
     finally:
         c.close()
         app.stop()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 
 import viser
@@ -164,6 +165,7 @@ class DashboardApp:
         return f"http://{self.host}:{self.port}"
 
     def start(self) -> "DashboardApp":
+        gc.freeze()  # the robots and meshes loaded so far are never garbage: keep full collections short
         self.loop.start()
         return self
 

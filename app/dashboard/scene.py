@@ -28,7 +28,7 @@ def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, 
     reach = reach_of(robot)
     look = np.array([0.0, 0.0, 0.35 * reach])
     direction = np.array([1.0, -1.1, 0.65])
-    pos = look + 2.6 * reach * direction / np.linalg.norm(direction)
+    pos = look + 2.2 * reach * direction / np.linalg.norm(direction)
     return tuple(pos.tolist()), tuple(look.tolist())
 
 
@@ -87,11 +87,14 @@ class SceneView:
             self.gizmo = None
         self.good_wrist = np.array(p_ee, dtype=float)
         if mode == "drag":
-            # drawn over the arm (no depth test), so that no arrow hides behind a link
-            self.gizmo = self.server.scene.add_transform_controls(
-                "/wrist_target", scale=self._gizmo_scale, line_width=4.0, disable_rotations=True,
-                depth_test=False, position=tuple(p_ee))
-            self.gizmo.on_update(self._on_gizmo)
+            self._add_gizmo()
+
+    def _add_gizmo(self) -> None:
+        # drawn over the arm (no depth test), so that no arrow hides behind a link
+        self.gizmo = self.server.scene.add_transform_controls(
+            "/wrist_target", scale=self._gizmo_scale, line_width=4.0, disable_rotations=True,
+            depth_test=False, position=tuple(self.good_wrist))
+        self.gizmo.on_update(self._on_gizmo)
 
     def _on_gizmo(self, event) -> None:
         """Validate, clamp, hand the position over; a refused one puts the gizmo back. Never steps."""
@@ -99,7 +102,10 @@ class SceneView:
             pos = np.asarray(event.target.position, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             pos = np.full(1, np.nan)
-        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+        if pos.shape != (3,):
+            self._add_gizmo()  # viser stored the malformed pose as it came: a new gizmo at the last good one
+            return
+        if not np.all(np.isfinite(pos)):
             event.target.position = tuple(self.good_wrist)  # every client's gizmo back to the last good one
             return
         lo, hi = self.wrist_box
