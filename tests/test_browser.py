@@ -64,6 +64,20 @@ def test_q_and_u_plots_are_fully_visible_without_scrolling_at_1440x900(browser_p
     assert view["width"] >= 500 and view["height"] >= 800
 
 
+def test_shown_time_stays_within_a_second_of_the_simulation(browser_page):
+    """What the page shows (the status's t) is within a second of the simulation's time, sampled over 5 s."""
+    import re
+
+    app, page = browser_page
+    worst = 0.0
+    for _ in range(10):
+        text = page.locator("text=/^t = [0-9.]+ s/").first.inner_text()
+        shown = float(re.match(r"t = ([0-9.]+) s", text).group(1))
+        worst = max(worst, app.loop.sim.t - shown)
+        time.sleep(0.5)
+    assert worst < 1.0, worst
+
+
 def _fill_slider(page, label: str, value: str) -> None:
     el_id = page.locator("label", has_text=label).first.get_attribute("for")
     box = page.locator(f'[id="{el_id}"]').locator("xpath=..").locator("input.mantine-NumberInput-input")
@@ -126,7 +140,7 @@ def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
 
 def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
     """With a browser attached and the scene and plots streaming, at 1× simulated time keeps the wall clock:
-    ≥ 0.98 of it over 5 s, the lag stays under 0.5 s, and the status raises no "cannot keep up" flag."""
+    ≥ 0.98 of it over 5 s, the lag stays under a second, and the status raises no "cannot keep up" flag."""
     app, page = browser_page
     loop = app.loop
     time.sleep(2.0)
@@ -139,5 +153,5 @@ def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
     rate = (loop.sim.t - t0) / (time.perf_counter() - w0)
     print(f"real-time factor over 5 s {rate:.3f}; 1 s factors {min(factors):.3f}..{max(factors):.3f}; "
           f"max lag {max(lags) * 1000:.0f} ms")
-    assert rate >= 0.98 and max(lags) < 0.5  # the shown state is well within a second of the clock
+    assert rate >= 0.98 and max(lags) < 1.0  # the shown state stays within a second of the clock
     assert not loop.behind

@@ -94,9 +94,9 @@ class SimulationLoop:
         self.paused = False
         self.behind = False
         self.view.clear_halt_notices()
-        self._anchor()
-        self.view.robot_changed(self.sim, self.settings)
+        self.view.robot_changed(self.sim, self.settings)  # may load meshes for seconds: anchor after it
         self.view.attached_applied(True)
+        self._anchor()
 
     def _anchor(self, sim_t: float | None = None) -> None:
         """Simulated time follows the wall clock from now on, starting at ``sim_t`` (default: now)."""

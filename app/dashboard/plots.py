@@ -70,10 +70,12 @@ class PlotsView:
         x = np.zeros(2, dtype=np.float32)
         t = uplot.Series(label="t [s]")
         q = [t]
+        short = n > 4  # "d1" for qd1, so that the legend of a 7-joint arm stays on one line
         for j in range(n):
-            q += [_series(f"q{j + 1}", COLORS[j % 7]), _series(f"qd{j + 1}", COLORS[j % 7], 1.0, [6, 4])]
+            q += [_series(f"q{j + 1}", COLORS[j % 7]),
+                  _series(f"{'d' if short else 'qd'}{j + 1}", COLORS[j % 7], 1.0, [6, 4])]
         charts = {
-            "q": ("q (solid) and qd (dashed) [rad]", q),
+            "q": ("q (solid) and qd (dashed) [rad]" if not short else "q (solid) and qd (dashed: d1…) [rad]", q),
             "u": ("adaptive torque u [N m]", [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)]),
             "force": ("|F| [N] (red), |v_ee| [m/s] (blue); dashed: F_cr, V_cr",
                       [t, _series("|F|", "#d62728"), _series("F_cr", "#d62728", 1.0, [4, 4]),

@@ -24,11 +24,18 @@ def reach_of(robot) -> float:
 
 
 def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """(position, look_at) [m] that frame the robot's workspace from the front right, slightly above."""
+    """(position, look_at) [m]: looking at the middle of the arm at home (base to end effector) from
+    its side, slightly in front and above, far enough that its whole reach is in view."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
+    p_ee = data.oMf[robot.ee_frame_id].translation
     reach = reach_of(robot)
-    look = np.array([0.0, 0.0, 0.35 * reach])
-    direction = np.array([1.0, -1.1, 0.65])
-    pos = look + 2.2 * reach * direction / np.linalg.norm(direction)
+    d = np.array([p_ee[0], p_ee[1], 0.0])
+    d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([1.0, 0.0, 0.0])
+    side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
+    look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
+    direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
+    pos = look + 2.3 * reach * direction / np.linalg.norm(direction)
     return tuple(pos.tolist()), tuple(look.tolist())
 
 
