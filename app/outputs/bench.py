@@ -20,6 +20,7 @@ from app.sim import run_scenario
 from controllers import ControlInput, L1Config, L1Controller
 from robots import Plant, load_robot
 
+from .bench_batch import batched_bench, format_batched
 from .paper_numbers import PAPER
 
 ACCURACY_TARGET = 0.005
@@ -119,7 +120,7 @@ def run_bench(quick: bool = False) -> dict:
     if not quick:
         acc.append(accuracy("switching"))
     return {"machine": {"python": platform.python_version(), "processor": platform.machine()},
-            "speed": speed, "components": _component_times(), "accuracy": acc,
+            "speed": speed, "components": _component_times(), "accuracy": acc, "batched": batched_bench(quick),
             "accuracy_target": ACCURACY_TARGET}
 
 
@@ -143,4 +144,5 @@ def format_bench(b: dict) -> str:
                          f"{r['relative_difference'] * 100:.3f} %{'' if r['within_target'] else '  <-- over'}")
         for k, p in a["paper"].items():
             lines.append(f"    {k:22s} {p['ours']:.6g} (paper {p['paper']:g})")
+    lines.append(format_batched(b["batched"]))
     return "\n".join(lines)

@@ -23,6 +23,7 @@ from robots import BatchPlant, Robot
 
 from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
 from .build import initial_q, resolve_joint_spec
+from .divergence import DivergenceMonitor
 
 
 def batch_key(scenario: Scenario) -> tuple:
@@ -60,6 +61,7 @@ class BatchSimulation:
         self.lam = np.array([c.lam for c in self.configs])
         self.a_m = np.array([c.a_m for c in self.configs])
         self.bound = np.array([sc.sim.divergence_bound for sc in scenarios])
+        self.divergence = [DivergenceMonitor(b) for b in self.bound]  # widened by live reference jumps
         self.in_predictor = np.array([sc.delay.in_predictor for sc in scenarios], dtype=bool)
         self.applies_total = np.array([sc.delay.applies_to == "total" for sc in scenarios], dtype=bool)
         self.delay_seconds = np.array([sc.delay.seconds for sc in scenarios], dtype=float)
@@ -88,6 +90,7 @@ class BatchSimulation:
         """The plant closes A_m r continuously (stiffness −a_m Λ, damping −a_m) for every run except
         those whose delay applies to u_T, which is then sampled and held. Also the per-run flags
         the step reads (they change only here: at the start and on a live change)."""
+        self._lam2, self._am2 = self.lam[:, None], self.a_m[:, None]  # views: they follow set_config
         delayed = self.delay.steps > 0
         self.total_through_delay = self.applies_total & delayed
         self._any_total = bool(self.total_through_delay.any())
@@ -117,20 +120,27 @@ class BatchSimulation:
         return self.a_m[:, None] * r_true + self._u_prev - r_dot
 
     def _check_divergence(self, e: np.ndarray, v: np.ndarray) -> None:
-        """Freeze the active runs whose state diverged at the start of this period (non-finite, or
-        |q − qd|∞ past the bound)."""
+        """Freeze the active runs whose state diverged at the start of this period: a non-finite
+        state, or |q − qd|∞ past the bound (widened for a while by a live reference jump:
+        ``DivergenceMonitor``; without one the rule is exactly the scenario's bound)."""
         err = np.abs(e).max(axis=1)
-        ok = (err + 0.0 * v.sum(axis=1)) <= self.bound  # a non-finite v makes the sum NaN, which fails
+        v_sum = v.sum(axis=1)
+        ok = (err + 0.0 * v_sum) <= self.bound  # a non-finite v makes the sum NaN, which fails
         if ok.all():
             return
-        bad = self.active & ~ok
-        for k in np.flatnonzero(bad):
+        finite = self.plant.is_finite()
+        for k in np.flatnonzero(self.active & ~ok):
+            monitor = self.divergence[k]
+            if not finite[k]:
+                reason = "the state is not finite"
+            elif monitor.exceeded(self.t, err[k]) or not np.isfinite(v_sum[k]):
+                reason = f"|q − qd|∞ = {err[k]:.3g} rad exceeds the bound {monitor.limit:g} rad"
+            else:
+                continue  # inside the bound a live reference jump widened
             self.active[k] = False
             self.n_active -= 1
             self._done[k] = self.k
-            self.status[k], self.diverged_at[k] = "diverged", self.t
-            self.reason[k] = ("the state is not finite" if not self.plant.is_finite()[k] else
-                              f"|q − qd|∞ = {err[k]:.3g} rad exceeds the bound {self.bound[k]:g} rad")
+            self.status[k], self.diverged_at[k], self.reason[k] = "diverged", self.t, reason
 
     def step(self) -> dict[str, np.ndarray] | None:
         """One control period of every active run; the period's arrays (B, n) by name, or None once
@@ -141,7 +151,7 @@ class BatchSimulation:
         noise = self.noise.sample(self.t) if noisy else None
         v_meas = v + noise if noisy else v
         qd, qd_dot, qd_ddot = self.source.reference(self.t, q, v_meas)
-        lam, a_m = self.lam[:, None], self.a_m[:, None]
+        lam, a_m = self._lam2, self._am2
         e = q - qd
         self._check_divergence(e, v)
         active = self.active

@@ -78,6 +78,7 @@ class Simulation:
 
         self.engine = BatchSimulation([sc], self.robot, source, self.delay_capacity_s)
         self.plant = _PlantView(self.engine)
+        self.divergence = self.engine.divergence[0]  # the dashboard widens it at a live reference jump
         self.q0 = self.engine.q0[0]
         self.last: StepRecord | None = None
 
