@@ -1,50 +1,58 @@
-"""The baselines the L1 controller is compared with (``docs/model.md``): pd and the reference system."""
+"""The baselines the L1 controller is compared with (``docs/model.md``), as single-run controllers:
+pd and the reference system, each a batch of one of ``batch_baselines`` (one copy of each law)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from .batch_baselines import PDBatch, ReferenceBatch
 from .errors import InvalidParameter
-from .filters import SecondOrderLowPass
 from .interface import ControlInput, JointController, frozen
 from .l1_config import L1Config
 
 
-class PDController(JointController):
-    """u = 0: the torque is A_m r alone (the arm without the adaptive part)."""
+class _BatchOfOne(JointController):
+    """A single-run controller over a batched law with B = 1."""
 
-    kind = "pd"
-
-    def step(self, inp: ControlInput) -> np.ndarray:
-        self._check_input(inp)
-        return self._u
-
-
-class ReferenceSystemController(JointController):
-    """η = the true f, supplied by the simulation: u = C(s) f, the Γ → ∞ limit [17–19]."""
-
-    kind = "reference-system"
-    needs_true_f = True
+    batch_class = PDBatch
 
     def __init__(self, config: L1Config, n: int, dt: float):
-        self._filter = SecondOrderLowPass(config.omega_c, config.zeta, dt, n)
+        self._batch = self.batch_class([config], n, dt)
         super().__init__(config, n, dt)
 
     def reset(self, r0) -> None:
         super().reset(r0)
-        self._filter.reset()
+        self._batch.reset(np.asarray(r0, dtype=float).reshape(1, self.n))
 
     def set_config(self, config: L1Config) -> None:
         super().set_config(config)
-        self._filter = self._filter.retuned(config.omega_c, config.zeta)
+        self._batch.set_config(0, config)
 
     def step(self, inp: ControlInput) -> np.ndarray:
-        self._check_input(inp)
-        if inp.f_true is None:
-            raise InvalidParameter("ControlInput.f_true", None,
-                                   "the true f: the reference-system controller needs_true_f (the simulation supplies it)")
-        self._eta = frozen(np.array(inp.f_true, dtype=float))
-        u = self._u = frozen(self._filter.output)  # a copy of C(s)'s output before this sample's update
-        self._u_rate = frozen(self._filter.state[1])
-        self._filter.update(self._eta)
+        r = self._check_input(inp)
+        f_true = None
+        if self.needs_true_f:
+            if inp.f_true is None:
+                raise InvalidParameter("ControlInput.f_true", None, "the true f: the reference-system controller "
+                                                                    "needs_true_f (the simulation supplies it)")
+            f_true = np.asarray(inp.f_true, dtype=float).reshape(1, self.n)
+        u, u_dot = self._batch.step(r[None], f_true=f_true)
+        self._eta = frozen(self._batch.eta_hat()[0])
+        self._u_rate = frozen(u_dot[0])
+        u = self._u = frozen(u[0])
         return u
+
+
+class PDController(_BatchOfOne):
+    """u = 0: the torque is A_m r alone (the arm without the adaptive part)."""
+
+    kind = "pd"
+    batch_class = PDBatch
+
+
+class ReferenceSystemController(_BatchOfOne):
+    """η = the true f, supplied by the simulation: u = C(s) f, the Γ → ∞ limit [17–19]."""
+
+    kind = "reference-system"
+    needs_true_f = True
+    batch_class = ReferenceBatch
