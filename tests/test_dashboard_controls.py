@@ -140,6 +140,7 @@ def test_plot_window_choice_changes_the_window_sent(dash):
     c = ViserTestClient(dash.port)
     try:
         c.set_gui("Plot window", "5 s")
+        c.set_gui("Speed", "×4")
         assert wait_for(lambda: dash.loop.window_s == 5.0)
         assert wait_for(lambda: dash.loop.sim.t > 7.0, timeout=15)
         win = dash.loop.plots.window(dash.loop.window_s)
@@ -153,14 +154,14 @@ def test_live_log_is_bounded_in_drag_mode():
     import tracemalloc
 
     loop = headless()
-    run(loop, 40.0)
+    run(loop, 32.0)  # past the 4 s initialisation, the plot ring (30 s) full
     tracemalloc.start()
     before = tracemalloc.take_snapshot()
-    run(loop, 60.0)
+    run(loop, 20.0)  # 20 000 periods: a record kept per period would be megabytes
     grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(before, "filename") if s.size_diff > 0)
     tracemalloc.stop()
     assert len(loop.plots) == loop.plots.size == PlotBuffer(3).size
-    assert grown < 200_000, f"{grown} B grew in 60 simulated s"
+    assert grown < 100_000, f"{grown} B grew in 20 simulated s"
 
 
 def test_refused_values_are_written_back_to_every_widget(dash):

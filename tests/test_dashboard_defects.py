@@ -159,8 +159,10 @@ def test_camera_frames_every_robot_on_load_and_on_robot_change_and_reset_view(da
         c.close()
 
 
-def test_updates_are_light_enough_for_a_slow_renderer(dash):
-    """Over 5 s: ≤ 200 KB/s on the wire in all and ≤ 10 plot updates per second."""
+@pytest.mark.parametrize("robot", ["paper-arm", "panda"])
+def test_updates_are_light_enough_for_a_slow_renderer(robot):
+    """Over 5 s: ≤ 200 KB/s on the wire in all and ≤ 10 plot updates per second (3 and 7 joints)."""
+    dash = DashboardApp(Settings(robot=robot), host="127.0.0.1", port=free_port(), test_mode=True).start()
     c = ViserTestClient(dash.port)
     try:
         c.until(lambda m: m.get("type") == "ReplayDoneMessage")
@@ -171,10 +173,12 @@ def test_updates_are_light_enough_for_a_slow_renderer(dash):
         rate = (c.bytes_received - b0) / 5.0
         plot_updates = sum(1 for m in got if m.get("type") == "GuiUpdateMessage" and m.get("uuid") in plots
                            and "data" in m.get("updates", {}))
+        print(f"wire: {rate / 1000:.0f} KB/s, {plot_updates / len(plots) / 5.0:.1f} updates/s per plot")
         assert rate < 200_000, f"{rate / 1000:.0f} KB/s"
         assert 0 < plot_updates / len(plots) / 5.0 <= 10.0
     finally:
         c.close()
+        dash.stop()
 
 
 def test_three_clients_keep_real_time(dash):
@@ -198,6 +202,7 @@ def test_three_clients_keep_real_time(dash):
         for _ in range(8):
             wait_for(lambda: False, timeout=0.5)
             samples.append(dash.loop.real_time_factor)
+        print(f"three clients: 1 s real-time factors {min(samples):.3f}..{max(samples):.3f}")
         assert min(samples) >= 0.98, samples
         assert not dash.loop.behind
     finally:

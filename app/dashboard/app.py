@@ -16,6 +16,7 @@ from .loop import SimulationLoop
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
 from .params import Settings, flag
+from .plot_buffer import points_for
 from .plots import PlotsView
 from .scene import SceneView
 
@@ -42,7 +43,7 @@ class _View:
         self.app.scene.draw(snap, time.perf_counter())
 
     def plot(self, buf, settings, window_s) -> None:
-        self.app.plots.update(buf.window(window_s), settings.f_cr, settings.v_cr)
+        self.app.plots.update(buf.window(window_s, points_for(buf.n)), settings.f_cr, settings.v_cr)
 
     def status(self, lines, paused) -> None:
         self.app.panel.set_status(lines)

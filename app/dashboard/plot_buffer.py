@@ -17,6 +17,13 @@ WINDOWS_S = (5.0, 10.0, 30.0)  # the plot window choices [s]
 MAX_WINDOW_S = max(WINDOWS_S)
 PLOT_SAMPLE_S = 0.02  # [s] one ring sample per 20 ms of simulated time
 MAX_POINTS = 200  # points per series sent to a browser, whatever the window
+PLOT_UPDATE_BYTES = 14_000  # [B] float32 payload of one update of all the charts (t sent once per chart)
+
+
+def points_for(n: int) -> int:
+    """Points per series for an n-joint arm: the charts carry 8 + 4 n float32 columns in all
+    (q/qd 1 + 2n, u 1 + n, force 5, r̃ 1 + n), kept to ``PLOT_UPDATE_BYTES`` per update (at least 100)."""
+    return int(min(MAX_POINTS, max(100, PLOT_UPDATE_BYTES // (4 * (8 + 4 * n)))))
 
 
 @dataclass
