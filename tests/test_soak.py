@@ -2,6 +2,8 @@
 
 CI runs it for ``L1ARM_SOAK_SECONDS`` (default 60 s); by hand, ``L1ARM_SOAK_SECONDS=600`` gives the
 10-minute run. Memory is measured after a warm-up (robots loaded, rings full) and at the end.
+Measured once by hand (2026-12-14, default drag mode, one client attached, 10 minutes): RSS 169.4 MB
+at start, 172.9 MB after 10 min (172.1 MB after 2 min: flat).
 """
 
 import math
