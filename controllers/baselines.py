@@ -3,54 +3,18 @@ pd and the reference system, each a batch of one of ``batch_baselines`` (one cop
 
 from __future__ import annotations
 
-import numpy as np
-
 from .batch_baselines import PDBatch, ReferenceBatch
-from .errors import InvalidParameter
-from .interface import ControlInput, JointController, frozen
-from .l1_config import L1Config
+from .batch_of_one import BatchOfOne
 
 
-class _BatchOfOne(JointController):
-    """A single-run controller over a batched law with B = 1."""
-
-    batch_class = PDBatch
-
-    def __init__(self, config: L1Config, n: int, dt: float):
-        self._batch = self.batch_class([config], n, dt)
-        super().__init__(config, n, dt)
-
-    def reset(self, r0) -> None:
-        super().reset(r0)
-        self._batch.reset(np.asarray(r0, dtype=float).reshape(1, self.n))
-
-    def set_config(self, config: L1Config) -> None:
-        super().set_config(config)
-        self._batch.set_config(0, config)
-
-    def step(self, inp: ControlInput) -> np.ndarray:
-        r = self._check_input(inp)
-        f_true = None
-        if self.needs_true_f:
-            if inp.f_true is None:
-                raise InvalidParameter("ControlInput.f_true", None, "the true f: the reference-system controller "
-                                                                    "needs_true_f (the simulation supplies it)")
-            f_true = np.asarray(inp.f_true, dtype=float).reshape(1, self.n)
-        u, u_dot = self._batch.step(r[None], f_true=f_true)
-        self._eta = frozen(self._batch.eta_hat()[0])
-        self._u_rate = frozen(u_dot[0])
-        u = self._u = frozen(u[0])
-        return u
-
-
-class PDController(_BatchOfOne):
+class PDController(BatchOfOne):
     """u = 0: the torque is A_m r alone (the arm without the adaptive part)."""
 
     kind = "pd"
     batch_class = PDBatch
 
 
-class ReferenceSystemController(_BatchOfOne):
+class ReferenceSystemController(BatchOfOne):
     """η = the true f, supplied by the simulation: u = C(s) f, the Γ → ∞ limit [17–19]."""
 
     kind = "reference-system"

@@ -10,9 +10,11 @@ from .errors import InvalidParameter
 from .interface import JointController
 from .l1_config import CONTROLLER_TYPES, L1Config
 from .l1_batch import L1Batch
+from .l1_pc_batch import L1PCBatch, L1PCController
 from .l1_sampled import L1Controller
 
-_CLASSES = {"l1": L1Controller, "pd": PDController, "reference-system": ReferenceSystemController}
+_CLASSES = {"l1": L1Controller, "l1-pc": L1PCController, "pd": PDController,
+            "reference-system": ReferenceSystemController}
 
 
 def make_controller(kind: str, config: L1Config, n: int, dt: float) -> JointController:
@@ -22,7 +24,7 @@ def make_controller(kind: str, config: L1Config, n: int, dt: float) -> JointCont
     return _CLASSES[kind](config, n, dt)
 
 
-_BATCH_CLASSES = {"l1": L1Batch, "pd": PDBatch, "reference-system": ReferenceBatch}
+_BATCH_CLASSES = {"l1": L1Batch, "l1-pc": L1PCBatch, "pd": PDBatch, "reference-system": ReferenceBatch}
 
 
 def make_batch_controller(kind: str, configs: Sequence[L1Config], n: int, dt: float):

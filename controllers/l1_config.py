@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from .errors import InvalidParameter, check_positive
 
 REGRESSORS = ("running-max", "instantaneous")
-CONTROLLER_TYPES = ("l1", "pd", "reference-system")
+CONTROLLER_TYPES = ("l1", "l1-pc", "pd", "reference-system")
 
 
 @dataclass(frozen=True)
@@ -30,6 +30,7 @@ class L1Config:
     projection_epsilon: float = 0.1  # boundary width of the smooth projection
     regressor: str = "running-max"
     k_sp: float | None = None  # predictor gain; None: 6 √Γ + a_m (the paper's)
+    pc_pole: float = -10.0  # [1/s] A_s = pc_pole I of the piecewise-constant law (l1-pc; see l1_pc_batch)
 
     def __post_init__(self):
         check_positive("controller.gamma", self.gamma, allow_zero=True)
@@ -47,6 +48,12 @@ class L1Config:
             raise InvalidParameter("controller.a_m", self.a_m, "a negative number (A_m = a_m I Hurwitz)")
         if self.regressor not in REGRESSORS:
             raise InvalidParameter("controller.regressor", self.regressor, " | ".join(REGRESSORS))
+        try:
+            pc_pole = float(self.pc_pole)
+        except (TypeError, ValueError):
+            raise InvalidParameter("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)") from None
+        if not (math.isfinite(pc_pole) and pc_pole < 0.0):
+            raise InvalidParameter("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)")
         if self.k_sp is not None:
             k = check_positive("controller.k_sp", self.k_sp, allow_zero=True)
             if not a_m - k < 0.0:

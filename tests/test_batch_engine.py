@@ -11,6 +11,7 @@ import pytest
 from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.sim import group_batches, run_batch, run_scenario
+from controllers import CONTROLLER_TYPES
 
 CLOCK = ("wall_time", "real_time_factor")
 
@@ -44,7 +45,7 @@ SINUSOID_FAMILY = [
 ]
 
 
-@pytest.mark.parametrize("kind", ["l1", "pd", "reference-system"])
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
 def test_run_k_of_a_mixed_batch_equals_the_run_alone(kind):
     """Mixed Γ, ωc, delay (where it acts, in the predictor or not), base motion, noise seed and
     amplitude, regressor: every run's metrics equal the same scenario run alone to 1e-9 relative."""

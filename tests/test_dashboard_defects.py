@@ -9,6 +9,7 @@ from app.dashboard.loop import SimulationLoop
 from app.dashboard.params import MODE_LABELS, MODES, Settings
 from app.dashboard.scene import camera_pose, reach_of
 from app.sim.divergence import JUMP_GRACE_S, DivergenceMonitor
+from controllers import CONTROLLER_TYPES
 from robots import robot_names
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
@@ -272,3 +273,21 @@ def test_every_robot_runs_every_task_with_its_defaults_for_30_s(robot, mode):
     loop = headless(robot=robot, mode=mode)
     run(loop, 30.0)
     assert loop.sim.status == "ok", f"{robot} {mode}: {loop.sim.reason}"
+
+
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+def test_every_controller_type_is_offered_with_only_its_own_gains(kind):
+    """The controller choice lists every type the scenario accepts; Γ and the regressor show only for l1,
+    and l1-pc says its adaptation rate is set by the control period, not by Γ."""
+    app = DashboardApp(Settings(controller_type=kind), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        p = app.panel
+        assert tuple(p.handles["controller_type"].options) == CONTROLLER_TYPES
+        assert p.gamma.visible == (kind == "l1") and p.handles["regressor"].visible == (kind == "l1")
+        if kind == "l1-pc":
+            assert "not by Γ" in p.controller_note.content
+        loop = headless(controller_type=kind, mode="sinusoid")
+        run(loop, 2.0)
+        assert loop.sim.status == "ok" and loop.sim.controller.kind == kind
+    finally:
+        app.stop()

@@ -11,7 +11,8 @@ import html
 from robots import robot_names
 
 from .help import HELP_MD
-from .params import MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, Settings, choose, clamp, flag
+from .params import (CHOICES, CONTROLLER_NOTES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, Settings,
+                     choose, clamp, flag)
 from .plot_buffer import WINDOWS_S
 
 STATUS_LINES = 3  # the status area always has this many lines, so the panel below never moves
@@ -58,17 +59,18 @@ class Panel:
                       settings.robot)
             self.alpha = self._slider("Step α [rad]", "alpha", settings.alpha)
         with gui.add_folder("Controller"):
-            self._add("controller_type", gui.add_dropdown("Controller", options=["l1", "pd", "reference-system"],
+            self._add("controller_type", gui.add_dropdown("Controller", options=list(CHOICES["controller_type"]),
                                                           initial_value=settings.controller_type),
                       settings.controller_type)
-            self._slider("log10 Γ", "log10_gamma", settings.log10_gamma)
+            self.controller_note = gui.add_markdown(CONTROLLER_NOTES.get(settings.controller_type, ""))
+            self.gamma = self._slider("log10 Γ", "log10_gamma", settings.log10_gamma)
             self.gamma_text = gui.add_markdown(self._gamma_md(settings.log10_gamma))
             self._slider("ωc [rad/s]", "omega_c", settings.omega_c)
-            self._add("regressor", gui.add_dropdown("Regressor", options=["running-max", "instantaneous"],
+            self._add("regressor", gui.add_dropdown("Regressor", options=list(CHOICES["regressor"]),
                                                     initial_value=settings.regressor), settings.regressor)
         with gui.add_folder("Disturbances"):
             self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
-            self._add("applies_to", gui.add_dropdown("Delay acts on", options=["adaptive", "total"],
+            self._add("applies_to", gui.add_dropdown("Delay acts on", options=list(CHOICES["applies_to"]),
                                                      initial_value=settings.applies_to), settings.applies_to)
             self._slider("Velocity noise [rad/s]", "noise", settings.noise)
             self._add("base_motion", gui.add_checkbox("Base motion (eq. 30)", initial_value=settings.base_motion),
@@ -179,6 +181,9 @@ class Panel:
     def show_for(self, s: Settings) -> None:
         """Show only the controls that act in the chosen task."""
         self.alpha.visible = s.mode == "step"
+        uses_gamma = s.controller_type == "l1"  # l1-pc's rate is set by the control period; pd, reference: none
+        self.gamma.visible = self.gamma_text.visible = self.handles["regressor"].visible = uses_gamma
+        self.controller_note.content = CONTROLLER_NOTES.get(s.controller_type, "")
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"
 

@@ -55,6 +55,16 @@ HYSTERESIS = 0.9
 DWELL_S = 0.5  # [s]
 
 
+#: what the panel says under the controller choice (the gains it shows depend on the type)
+CONTROLLER_NOTES = {
+    "l1": "",
+    "l1-pc": "*l1-pc*: σ̂ is recomputed every control period from r̃ (piecewise-constant law): "
+             "its adaptation rate is set by the period, not by Γ.",
+    "pd": "*pd*: u = 0, the torque is A_m r alone.",
+    "reference-system": "*reference-system*: η = the true f (the Γ → ∞ limit of L1).",
+}
+
+
 class RefusedValue(AppError):
     """A browser value the server does not take (named, expected, and at most 80 characters of it)."""
 
