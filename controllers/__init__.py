@@ -8,6 +8,7 @@ from .l1_sampled import L1Controller, L1State
 from .baselines import PDController, ReferenceSystemController
 from .factory import make_batch_controller, make_controller
 from .l1_batch import L1Batch
+from .mrac import MRACBatch, MRACController
 from .projection import projection
 from .references import BatchSinusoidReference, ConstantReference, SinusoidReference
 from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
@@ -18,6 +19,6 @@ __all__ = [
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControlInput", "ControllerError", "FilteredDerivative",
     "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "SinusoidReference", "make_controller", "projection",
-    "L1Batch", "make_batch_controller", "BatchSinusoidReference",
+    "L1Batch", "MRACBatch", "MRACController", "make_batch_controller", "BatchSinusoidReference",
     "zoh_discretize",
 ]

@@ -11,18 +11,20 @@ from .interface import JointController
 from .l1_config import CONTROLLER_TYPES, L1Config
 from .l1_batch import L1Batch
 from .l1_sampled import L1Controller
+from .mrac import MRACBatch, MRACController
 
-_CLASSES = {"l1": L1Controller, "pd": PDController, "reference-system": ReferenceSystemController}
+_CLASSES = {"l1": L1Controller, "pd": PDController, "reference-system": ReferenceSystemController,
+            "mrac": MRACController}
 
 
 def make_controller(kind: str, config: L1Config, n: int, dt: float) -> JointController:
-    """Controller by type name: l1 | pd | reference-system."""
+    """Controller by type name: l1 | pd | reference-system | mrac."""
     if kind not in _CLASSES:
         raise InvalidParameter("controller.type", kind, " | ".join(CONTROLLER_TYPES))
     return _CLASSES[kind](config, n, dt)
 
 
-_BATCH_CLASSES = {"l1": L1Batch, "pd": PDBatch, "reference-system": ReferenceBatch}
+_BATCH_CLASSES = {"l1": L1Batch, "pd": PDBatch, "reference-system": ReferenceBatch, "mrac": MRACBatch}
 
 
 def make_batch_controller(kind: str, configs: Sequence[L1Config], n: int, dt: float):

@@ -13,12 +13,12 @@ from dataclasses import dataclass
 from .errors import InvalidParameter, check_positive
 
 REGRESSORS = ("running-max", "instantaneous")
-CONTROLLER_TYPES = ("l1", "pd", "reference-system")
+CONTROLLER_TYPES = ("l1", "pd", "reference-system", "mrac")
 
 
 @dataclass(frozen=True)
 class L1Config:
-    """Parameters of the L1 controller (and of the pd / reference-system baselines)."""
+    """Parameters of the L1 controller (and of the pd / reference-system / mrac baselines)."""
 
     gamma: float = 1.0e5  # adaptation gain Γ
     omega_c: float = 12.0  # [rad/s] C(s) bandwidth

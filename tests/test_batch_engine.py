@@ -44,7 +44,7 @@ SINUSOID_FAMILY = [
 ]
 
 
-@pytest.mark.parametrize("kind", ["l1", "pd", "reference-system"])
+@pytest.mark.parametrize("kind", ["l1", "pd", "reference-system", "mrac"])
 def test_run_k_of_a_mixed_batch_equals_the_run_alone(kind):
     """Mixed Γ, ωc, delay (where it acts, in the predictor or not), base motion, noise seed and
     amplitude, regressor: every run's metrics equal the same scenario run alone to 1e-9 relative."""

@@ -260,7 +260,7 @@ def test_make_controller_builds_every_type():
     for kind in CONTROLLER_TYPES:
         ctrl = make_controller(kind, L1Config(), 2, 0.001)
         assert ctrl.kind == kind and ctrl.needs_true_f == (kind == "reference-system")
-    with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| pd \| reference-system, got 'pid'"):
+    with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| pd \| reference-system \| mrac, got 'pid'"):
         make_controller("pid", L1Config(), 2, 0.001)
 
 
