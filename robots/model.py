@@ -132,10 +132,12 @@ def robot_from_entry(name: str, entry: dict) -> Robot:
     source = str(entry["source"])
     if source == "builtin:paper-arm":
         radius = float(entry.get("link_radius", PaperArmParameters.link_radius))
-        model, visual = build_paper_arm(PaperArmParameters(link_radius=radius))
+        payload = float(entry.get("payload", PaperArmParameters.me))  # [kg] the tip mass (a variant's)
+        model, visual = build_paper_arm(PaperArmParameters(link_radius=radius, me=payload))
     elif source.startswith("urdf:"):
-        if "link_radius" in entry:
-            raise InvalidRobotEntry(name, "link_radius", "only builtin:paper-arm has a link radius")
+        for key in ("link_radius", "payload"):
+            if key in entry:
+                raise InvalidRobotEntry(name, key, f"only builtin:paper-arm has a {key.replace('_', ' ')}")
         share = example_robot_data_share()
         urdf = share / "example-robot-data" / "robots" / source[len("urdf:"):]
         if not urdf.is_file():
@@ -171,9 +173,13 @@ def robot_from_entry(name: str, entry: dict) -> Robot:
                  description=str(entry.get("description", "")), pin_index=pin_index)
 
 
-def load_robot(name: str) -> Robot:
-    """Load a catalog robot by name (never by a path: the dashboard passes browser values here)."""
+def load_robot(name: str, variant: dict | None = None) -> Robot:
+    """Load a catalog robot by name (never by a path: the dashboard passes browser values here).
+
+    ``variant``: entry keys that replace the catalog's (payload, link_radius, armature, friction).
+    """
     catalog = load_catalog()
     if name not in catalog:
         raise UnknownRobot(name, list(catalog))
-    return robot_from_entry(name, catalog[name])
+    entry = catalog[name] if not variant else {**catalog[name], **variant}
+    return robot_from_entry(name, entry)

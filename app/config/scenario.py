@@ -13,6 +13,8 @@ from pathlib import Path
 from app.errors import ScenarioError, UnknownScenario, quoted
 from robots import robot_names
 
+from . import robot_variant as _variant
+from .robot_variant import RobotVariant
 from .safe_yaml import read_yaml_file
 from .sections import (BaseMotionSpec, CommandSpec, ControllerSpec, DelaySpec, InitialState, InteractionSpec,
                        NoiseSpec, ReferenceSpec, SimSpec, SwitchingSpec, WristSpec)
@@ -30,7 +32,7 @@ class Scenario:
     duration: float  # [s]
     reference: ReferenceSpec
     description: str = ""
-    robot: str = "paper-arm"
+    robot: str = "paper-arm"  # the catalog name; YAML: robot: NAME or robot: {name: NAME, payload: ...}
     seed: int = 0
     initial: InitialState = field(default_factory=InitialState)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
@@ -42,12 +44,14 @@ class Scenario:
     switching: SwitchingSpec = field(default_factory=SwitchingSpec)
     wrist: WristSpec = field(default_factory=WristSpec)
     sim: SimSpec = field(default_factory=SimSpec)
+    robot_variant: RobotVariant = field(default_factory=RobotVariant)  # robot.payload, ... (robot_variant.py)
 
     def __post_init__(self):
         _finite("duration", self.duration, minimum=0.0, strict=True)
         known = robot_names()
         if self.robot not in known:
             raise _Invalid("robot", f"unknown robot {quoted(self.robot)}; the catalog has: {', '.join(known)}")
+        self.robot_variant.check_robot(self.robot)
         if not 0 <= self.seed <= SEED_MAX:
             raise _Invalid("seed", f"expected an integer in [0, 2**64 - 1], got {quoted(self.seed)}")
         if int(round(self.duration / self.sim.dt)) < 1:
@@ -84,18 +88,23 @@ def read_raw(path: Path) -> dict:
     return raw
 
 
+def _build(data: dict) -> Scenario:
+    return build(Scenario, _variant.split(data))
+
+
 def scenario_from_dict(raw: dict, source: str, overrides: list[str] | None = None) -> Scenario:
-    data = raw
+    data = _variant.as_mapping(raw)
     if overrides:
-        data = apply_overrides(raw, overrides)
+        for text in overrides:  # one at a time: --set robot=ur5 --set robot.armature=0.1 makes robot a section again
+            data = _variant.as_mapping(apply_overrides(data, [text]))
         try:
-            build(Scenario, data)
+            _build(data)
         except _Invalid as exc:
             in_override = any(t.split("=", 1)[0].strip() == exc.key or exc.key.startswith(t.split("=", 1)[0].strip())
                               for t in overrides)
             raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
     try:
-        return build(Scenario, data)
+        return _build(data)
     except _Invalid as exc:
         raise ScenarioError(source, exc.key, exc.message) from None
 

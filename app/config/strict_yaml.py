@@ -88,7 +88,7 @@ def _coerce(key: str, tp, value):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
         return None if value is None else _coerce(key, args[0], value)
     if dataclasses.is_dataclass(tp):
-        return build(tp, value, key)
+        return value if isinstance(value, tp) else build(tp, value, key)  # built already: a robot variant
     raise Invalid(key, f"unsupported type {tp!r}")  # pragma: no cover
 
 

@@ -12,8 +12,9 @@ from collections import defaultdict
 import numpy as np
 
 from app.config import Scenario
-from robots import Kinematics, Robot, load_robot
+from robots import Kinematics, Robot
 
+from .build import load_scenario_robot
 from .engine import BatchSimulation, batch_key
 from .results import TRAJECTORY_FIELDS, RunningMetrics, RunResult, check_run_size
 from .tracking import TrackingTask
@@ -78,14 +79,15 @@ def _tracking_source(robot: Robot):
 
 
 def run_batch(scenarios: list[Scenario], record_trajectory: bool = True,
-              robots: dict[str, Robot] | None = None) -> list[RunResult]:
-    """Every trajectory-tracking scenario run, batched where they may share a step; results in order."""
+              robots: dict[tuple, Robot] | None = None) -> list[RunResult]:
+    """Every trajectory-tracking scenario run, batched where they may share a step; results in order.
+
+    ``robots``: models already loaded, by ``build.robot_key`` (filled as robots are loaded)."""
     robots = {} if robots is None else robots
     results: list[RunResult | None] = [None] * len(scenarios)
     for idx in group_batches(scenarios):
         group = [scenarios[i] for i in idx]
-        name = group[0].robot
-        robot = robots.get(name) or robots.setdefault(name, load_robot(name))
+        robot = load_scenario_robot(group[0], robots)
         sim = BatchSimulation(group, robot, _tracking_source(robot))
         steps = int(round(group[0].duration / sim.dt))
         for i, res in zip(idx, record(sim, steps, record_trajectory)):

@@ -13,9 +13,31 @@ import numpy as np
 from app.config import Scenario
 from app.errors import ScenarioError, quoted
 from controllers import ConstantReference, SinusoidReference
-from robots import Robot, RobotError
+from robots import InvalidRobotEntry, Robot, RobotError, load_robot
 
 PAPER_PHASE = (0.0, 0.0, math.pi / 2)  # [rad] q1d = q2d = sin ωt, q3d = cos ωt (Section 4)
+
+
+def robot_key(scenario: Scenario) -> tuple:
+    """What names one robot model: the catalog name and the variant (``robot.payload``, ...)."""
+    return (scenario.robot, scenario.robot_variant.key())
+
+
+def load_scenario_robot(scenario: Scenario, cache: dict | None = None) -> Robot:
+    """The scenario's robot built through Pinocchio with its variant; ``cache`` keyed by ``robot_key``.
+
+    A per-joint armature or friction of the wrong length is a ``ScenarioError`` naming the key.
+    """
+    key = robot_key(scenario)
+    if cache is not None and key in cache:
+        return cache[key]
+    try:
+        robot = load_robot(scenario.robot, scenario.robot_variant.entry())
+    except InvalidRobotEntry as exc:
+        raise ScenarioError("scenario", f"robot.{exc.key}", str(exc).split(": ", 1)[-1]) from None
+    if cache is not None:
+        cache[key] = robot
+    return robot
 
 
 def resolve_joint_spec(spec, robot: Robot, what: str, reference_q0=None) -> np.ndarray:

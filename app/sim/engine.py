@@ -22,12 +22,12 @@ from controllers import make_batch_controller
 from robots import BatchPlant, Robot
 
 from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
-from .build import initial_q, resolve_joint_spec
+from .build import initial_q, resolve_joint_spec, robot_key
 
 
 def batch_key(scenario: Scenario) -> tuple:
-    """What runs of one batch must share."""
-    return (scenario.robot, scenario.sim.dt, scenario.sim.substeps, scenario.duration, scenario.controller.type)
+    """What runs of one batch must share (the robot: its name and variant, one model)."""
+    return (robot_key(scenario), scenario.sim.dt, scenario.sim.substeps, scenario.duration, scenario.controller.type)
 
 
 class BatchSimulation:
