@@ -1,13 +1,14 @@
-"""Experiments composed of runs: a named scenario's run, and the critical delay by bisection."""
+"""Experiments composed of runs: a named scenario's run, and the critical delay (batched bracket search)."""
 
 from __future__ import annotations
-
-import dataclasses
 
 from app.config import Scenario, load_scenario
 from app.sim import RunResult, run_scenario
 
-from .metrics import CriticalDelay, critical_delay
+from .critical_search import bracket_search, with_delay
+from .metrics import CriticalDelay
+
+__all__ = ["find_critical_delay", "run_named", "with_delay"]
 
 
 def run_named(name: str, overrides: list[str] | tuple[str, ...] = ()) -> RunResult:
@@ -15,19 +16,9 @@ def run_named(name: str, overrides: list[str] | tuple[str, ...] = ()) -> RunResu
     return run_scenario(load_scenario(name, list(overrides)))
 
 
-def with_delay(scenario: Scenario, seconds: float, horizon: float | None = None) -> Scenario:
-    changes = {"delay": dataclasses.replace(scenario.delay, seconds=float(seconds))}
-    if horizon is not None:
-        changes["duration"] = float(horizon)
-    return dataclasses.replace(scenario, **changes)
-
-
 def find_critical_delay(scenario: Scenario, horizon: float | None = None, resolution: float = 0.001,
                         high: float = 0.5) -> CriticalDelay:
-    """Bisection on ``delay.seconds``: bounded = the run ends with status ok (no divergence)."""
-    resolution = max(resolution, scenario.sim.dt)  # the delay line counts whole control periods
-
-    def bounded(d: float) -> bool:
-        return run_scenario(with_delay(scenario, d, horizon), record_trajectory=False).status == "ok"
-
-    return critical_delay(bounded, 0.0, high, resolution)
+    """The largest bounded ``delay.seconds`` to ``resolution``: 16 delays per batch and round
+    (``critical_search``); bounded = the run ends with status ok (no divergence). The bisection of
+    ``metrics.critical_delay`` gives the same bracket (tests/test_critical_search.py)."""
+    return bracket_search(scenario, horizon, resolution, high).found
