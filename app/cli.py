@@ -2,6 +2,7 @@
 
     l1arm run SCENARIO [--set KEY=VALUE ...] [--json] [--out DIR]
     l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
+    l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N] [--out DIR] [--json] [--plan] [--resume]
     l1arm reproduce [--out DIR]
     l1arm bench [--json] [--quick]
     l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT]
@@ -65,6 +66,15 @@ def build_parser() -> argparse.ArgumentParser:
     cd.add_argument("--resolution", type=_positive_float("--resolution"), default=0.001, help="[s] (default 0.001)")
     cd.add_argument("--max", dest="max_delay", type=_positive_float("--max"), default=0.5, help="[s] upper bracket")
     cd.add_argument("--json", action="store_true")
+
+    sw = sub.add_parser("sweep", help="run a grid of scenarios (a sweep spec YAML); batched, in processes")
+    sw.add_argument("spec")
+    sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    sw.add_argument("--workers", type=int, default=None, help="processes (default: the number of cores)")
+    sw.add_argument("--out", type=Path, help="write results.csv, results.jsonl, spec.yaml and figures here")
+    sw.add_argument("--json", action="store_true", help="print one JSON object with every cell's results")
+    sw.add_argument("--plan", action="store_true", help="print cells, runs and a wall-time estimate; run nothing")
+    sw.add_argument("--resume", action="store_true", help="skip the batches already finished in --out")
 
     rep = sub.add_parser("reproduce", help="run every Section 4–5 experiment; write figures and report.md")
     rep.add_argument("--out", type=Path, default=Path("reproduce"))
@@ -161,6 +171,12 @@ def cmd_critical_delay(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from .outputs.sweep_command import run_sweep
+
+    return run_sweep(args.spec, args.overrides, args.workers, args.out, args.json, args.plan, args.resume)
+
+
 def cmd_reproduce(args) -> int:
     from .outputs.report import reproduce  # matplotlib only for the commands that draw
 
@@ -188,7 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "reproduce": cmd_reproduce,
+        handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "sweep": cmd_sweep,
+                   "reproduce": cmd_reproduce,
                    "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
         return handler(args)
     except AppError as exc:
