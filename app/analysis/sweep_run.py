@@ -27,9 +27,11 @@ from .sweep_spec import Cell, CriticalDelaySpec, SweepSpec
 # control period of a batch of B paper-arm runs costs about PERIOD_S + RUN_S * B seconds, a batch
 # BATCH_S to set up
 PERIOD_S, RUN_S, BATCH_S = 40e-6, 3e-6, 0.05
+SEARCH_RUN_S = 6.5e-6  # per run in a critical-delay round, where diverged runs step masked (measured)
 # runs per unit: B = 64 costs 3.7 µs per run-period against 5.1 at 32 and 87 alone; units of at most
 # this many let --workers share a large grid
 MAX_BATCH = 64
+CRITICAL_BATCH = 4  # cells per unit with critical_delay: each cell's search is ~3 batches of 16 runs per horizon
 
 
 @dataclass(frozen=True)
@@ -47,10 +49,11 @@ class UnitResult:
     wall_time: float  # [s] in the worker
 
 
-def plan_units(cells: list[Cell]) -> list[Unit]:
-    """The engine's batches cut to at most ``MAX_BATCH`` runs; the same for any --workers (resume)."""
-    chunks = [idx[i:i + MAX_BATCH] for idx in group_batches([c.scenario for c in cells])
-              for i in range(0, len(idx), MAX_BATCH)]
+def plan_units(cells: list[Cell], critical: bool = False) -> list[Unit]:
+    """The engine's batches cut to at most ``MAX_BATCH`` runs (``CRITICAL_BATCH`` cells when each has a
+    critical-delay search, which then costs most); the same for any --workers (resume)."""
+    size = CRITICAL_BATCH if critical else MAX_BATCH
+    chunks = [idx[i:i + size] for idx in group_batches([c.scenario for c in cells]) for i in range(0, len(idx), size)]
     return [Unit(i, tuple(cells[k].index for k in idx)) for i, idx in enumerate(chunks)]
 
 
@@ -96,11 +99,11 @@ def estimate(spec: SweepSpec, cells: list[Cell], units: list[Unit], workers: int
         cost += BATCH_S + round(sc.duration / sc.sim.dt) * (PERIOD_S + RUN_S * b)
         if spec.critical is not None:
             grid = spec.critical.max / max(spec.critical.resolution, sc.sim.dt)
-            rounds = 1 + math.ceil(math.log(max(grid, 2.0)) / math.log(POINTS + 1))
+            rounds = 1 + math.ceil(math.log(max(grid / (POINTS - 1), 1.0)) / math.log(POINTS + 1))
             for h in spec.critical.horizons:
                 steps = round((sc.duration if h is None else h) / sc.sim.dt)
                 runs += b * rounds * POINTS
-                cost += b * rounds * (BATCH_S + steps * (PERIOD_S + RUN_S * POINTS))
+                cost += b * rounds * (BATCH_S + steps * (PERIOD_S + SEARCH_RUN_S * POINTS))
     return runs, cost / max(1, min(workers, len(units)))
 
 

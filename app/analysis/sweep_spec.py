@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import Scenario, load_scenario
+from app.config import SCENARIO_DIR, Scenario, load_scenario
 from app.config.safe_yaml import read_yaml_file
 from app.config.strict_yaml import parse_override
-from app.errors import ScenarioError, quoted
+from app.errors import ScenarioError, UsageError, quoted
 from app.sim.build import load_scenario_robot
 
 #: what a cell can report: summary metrics of its run, and its critical delay (a bracket search)
@@ -36,6 +36,7 @@ DEFAULT_METRICS = ("status", "rms_error", "max_rms_error", "max_abs_u")
 _TOP = ("name", "scenario", "set", "grid", "metrics", "critical_delay")
 _CRITICAL = ("horizon", "horizons", "resolution", "max")
 MAX_CELLS = 100_000
+STUDY_DIR = SCENARIO_DIR.with_name("studies")  # the built-in studies, app/config/studies/*.yaml
 
 
 @dataclass(frozen=True)
@@ -206,6 +207,16 @@ def spec_from_dict(raw, source: str, overrides: list[str] | None = None) -> Swee
     return spec
 
 
-def load_spec(path: str, overrides: list[str] | None = None) -> SweepSpec:
-    """A spec file, read with the safe YAML loader."""
-    return spec_from_dict(read_yaml_file(Path(path)), str(path), overrides)
+def study_names() -> list[str]:
+    return sorted(p.stem for p in STUDY_DIR.glob("*.yaml"))
+
+
+def load_spec(name_or_path: str, overrides: list[str] | None = None) -> SweepSpec:
+    """A built-in study (``app/config/studies``) by name, or a spec file; read with the safe YAML loader."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml") and not path.exists():
+        path = STUDY_DIR / f"{name_or_path}.yaml"
+        if not path.is_file():
+            raise UsageError(f"unknown study {quoted(name_or_path)}: give a spec path or one of: "
+                             f"{', '.join(study_names())}")
+    return spec_from_dict(read_yaml_file(path), str(path), overrides)

@@ -38,7 +38,7 @@ def run_sweep(spec_path: str, overrides: list[str], workers: int | None, out: Pa
         raise UsageError("--resume: give the --out folder of the sweep to resume")
     spec = load_spec(spec_path, overrides)
     cells = spec.cells()
-    units = plan_units(cells)
+    units = plan_units(cells, spec.critical is not None)
     runs_est, wall_est = estimate(spec, cells, units, workers)
     if plan_only:
         plan = {"name": spec.name, "cells": len(cells), "batches": len(units), "runs": runs_est,

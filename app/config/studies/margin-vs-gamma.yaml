@@ -1,0 +1,10 @@
+# The time-delay margin against the adaptation gain, L1 against MRAC (u = η̂, C(s) bypassed):
+# L1's margin holds as Γ grows, MRAC's shrinks (and at 1 ms MRAC diverges undelayed from Γ ≈ 1e5).
+name: margin-vs-gamma
+scenario: sinusoid
+set: {duration: 30}
+grid:
+  controller.gamma: {logspace: [2, 7, 11]}
+  controller.type: [l1, mrac]
+metrics: [status, max_rms_error, max_abs_u, critical_delay]
+critical_delay: {horizon: 30, resolution: 0.001, max: 0.5}
