@@ -2,7 +2,8 @@
 
     l1arm run SCENARIO [--set KEY=VALUE ...] [--json] [--out DIR]
     l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
-    l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N] [--out DIR] [--json] [--plan] [--resume]
+    l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]
+                [--plan] [--resume]
     l1arm reproduce [--out DIR]
     l1arm bench [--json] [--quick]
     l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT]
@@ -75,6 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--json", action="store_true", help="print one JSON object with every cell's results")
     sw.add_argument("--plan", action="store_true", help="print cells, runs and a wall-time estimate; run nothing")
     sw.add_argument("--resume", action="store_true", help="skip the batches already finished in --out")
+    sw.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the batches on a Dask distributed cluster")
 
     rep = sub.add_parser("reproduce", help="run every Section 4–5 experiment; write figures and report.md")
     rep.add_argument("--out", type=Path, default=Path("reproduce"))
@@ -174,7 +176,8 @@ def cmd_critical_delay(args) -> int:
 def cmd_sweep(args) -> int:
     from .outputs.sweep_command import run_sweep
 
-    return run_sweep(args.spec, args.overrides, args.workers, args.out, args.json, args.plan, args.resume)
+    return run_sweep(args.spec, args.overrides, args.workers, args.out, args.json, args.plan, args.resume,
+                     args.scheduler)
 
 
 def cmd_reproduce(args) -> int:

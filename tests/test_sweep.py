@@ -155,3 +155,27 @@ def test_set_of_an_axis_and_workers_are_refused(tmp_path, capsys):
     assert "is an axis of the sweep's grid" in capsys.readouterr().err
     assert main(["sweep", _spec(tmp_path), "--workers", "0"]) == 2
     assert "--workers: expected an integer >= 1" in capsys.readouterr().err
+
+
+def test_scheduler_on_a_local_dask_cluster_gives_the_results_of_one_process(tmp_path, capsys):
+    """--scheduler tcp://127.0.0.1:PORT (a LocalCluster, one worker process) gives exactly the local rows."""
+    from distributed import LocalCluster
+
+    spec = _spec(tmp_path)
+    local = _sweep(capsys, spec, "--workers", "1", "--json")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        remote = _sweep(capsys, spec, "--scheduler", cluster.scheduler_address, "--json")
+    assert remote["scheduler"] == cluster.scheduler_address and remote["workers"] == 1
+    assert remote["results"] == local["results"]
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--scheduler", "127.0.0.1:8786"], "--scheduler: expected tcp://HOST:PORT, got '127.0.0.1:8786'"),
+    (["--scheduler", "tcp://host:99999"], "--scheduler: expected tcp://HOST:PORT"),
+    (["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], "give --workers or --scheduler"),
+])
+def test_bad_scheduler_arguments_exit_2(tmp_path, capsys, argv, message):
+    """A malformed address, or --workers with --scheduler, is a one-line error before anything connects."""
+    assert main(["sweep", _spec(tmp_path), *argv]) == 2
+    assert message in capsys.readouterr().err

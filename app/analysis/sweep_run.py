@@ -108,9 +108,20 @@ def estimate(spec: SweepSpec, cells: list[Cell], units: list[Unit], workers: int
 
 
 def execute(spec: SweepSpec, cells: list[Cell], units: Iterable[Unit], workers: int,
-            on_done: Callable[[UnitResult], None]) -> None:
-    """Run ``units``, calling ``on_done`` in the parent as each finishes (in any order)."""
+            on_done: Callable[[UnitResult], None], client=None) -> None:
+    """Run ``units``, calling ``on_done`` in the parent as each finishes (in any order): on a Dask
+    ``client`` (``scheduler.connect``) when given, else in ``workers`` local processes."""
     units = list(units)
+    if client is not None:
+        from distributed import as_completed  # only with --scheduler
+
+        futures = [client.submit(run_unit, *_unit_args(spec, cells, u), pure=False) for u in units]
+        try:
+            for future in as_completed(futures, loop=client.loop):
+                on_done(future.result())
+        finally:
+            client.cancel(futures)
+        return
     if workers <= 1 or len(units) <= 1:
         for unit in units:
             on_done(run_unit(*_unit_args(spec, cells, unit)))

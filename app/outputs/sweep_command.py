@@ -3,7 +3,7 @@
 Nothing runs before the spec, every cell's scenario and every robot variant are checked;
 ``--plan`` stops after the plan. ``--json`` prints {name, cells, runs, simulated_seconds,
 wall_time, throughput, workers, scheduler, out, results}; throughput is simulated seconds per
-wall-clock second of this session.
+wall-clock second of this session. ``--scheduler tcp://HOST:PORT`` sends the units to a Dask cluster.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+from app.analysis.scheduler import check_address, connect, worker_threads
 from app.analysis.sweep_run import estimate, execute, plan_units
 from app.analysis.sweep_spec import load_spec
 from app.errors import UsageError
@@ -29,11 +30,15 @@ def default_workers() -> int:
 
 
 def run_sweep(spec_path: str, overrides: list[str], workers: int | None, out: Path | None, as_json: bool,
-              plan_only: bool, resume: bool, stdout=None, stderr=None) -> int:
+              plan_only: bool, resume: bool, scheduler: str | None = None, stdout=None, stderr=None) -> int:
     stdout = sys.stdout if stdout is None else stdout
+    if scheduler is not None and workers is not None:
+        raise UsageError("--workers: the scheduler's cluster decides the workers; give --workers or --scheduler")
     workers = default_workers() if workers is None else workers
     if workers < 1:
         raise UsageError(f"--workers: expected an integer >= 1, got {workers}")
+    if scheduler is not None:
+        check_address(scheduler)
     if resume and out is None:
         raise UsageError("--resume: give the --out folder of the sweep to resume")
     spec = load_spec(spec_path, overrides)
@@ -50,6 +55,17 @@ def run_sweep(spec_path: str, overrides: list[str], workers: int | None, out: Pa
                   f"estimated {wall_est:.1f} s on {workers} worker(s) (nothing run)", file=stdout)
         return 0
     folder = SweepFolder(out, spec, resume) if out is not None else None
+    client = connect(scheduler) if scheduler is not None else None
+    try:
+        return _run(spec, cells, units, workers, folder, out, as_json, stdout, stderr, client)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run(spec, cells, units, workers, folder, out, as_json, stdout, stderr, client) -> int:
+    if client is not None:
+        workers = worker_threads(client)
     rows = dict(folder.rows) if folder is not None else {}
     todo = [u for u in units if not all(c in rows for c in u.cells)]
     totals = {"runs": 0, "simulated": 0.0}
@@ -66,7 +82,7 @@ def run_sweep(spec_path: str, overrides: list[str], workers: int | None, out: Pa
             totals["simulated"] += result.simulated_seconds
             progress.update(len(rows), totals["runs"])
 
-        execute(spec, cells, todo, workers, on_done)
+        execute(spec, cells, todo, workers, on_done, client)
     wall = time.perf_counter() - wall0
     ordered = [rows[k] for k in sorted(rows)]
     files = []
@@ -78,7 +94,7 @@ def run_sweep(spec_path: str, overrides: list[str], workers: int | None, out: Pa
     summary = {"name": spec.name, "cells": len(cells), "runs": totals["runs"],
                "simulated_seconds": totals["simulated"], "wall_time": wall,
                "throughput": totals["simulated"] / wall if wall > 0 else None, "workers": workers,
-               "scheduler": None, "out": None if out is None else str(out),
+               "scheduler": None if client is None else client.scheduler.address, "out": None if out is None else str(out),
                "skipped_batches": len(units) - len(todo), "results": ordered}
     if as_json:
         print(json.dumps(summary, allow_nan=False), file=stdout)
