@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import signal
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -126,12 +127,28 @@ def execute(spec: SweepSpec, cells: list[Cell], units: Iterable[Unit], workers: 
         for unit in units:
             on_done(run_unit(*_unit_args(spec, cells, unit)))
         return
-    pool = ProcessPoolExecutor(min(workers, len(units)), mp_context=multiprocessing.get_context("spawn"))
+    pool = ProcessPoolExecutor(min(workers, len(units)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_ignore_sigint)
     try:
         pending = {pool.submit(run_unit, *_unit_args(spec, cells, u)) for u in units}
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 on_done(future.result())
-    finally:  # Ctrl-C or a failing unit: nothing queued starts; what runs is abandoned
-        pool.shutdown(wait=False, cancel_futures=True)
+    except BaseException:  # Ctrl-C or a failing unit: nothing queued starts, the running units stop
+        _stop_workers(pool)
+        raise
+    pool.shutdown()
+
+
+def _ignore_sigint() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers and keeps what finished)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    # concurrent.futures has no public way to stop a running call before Python 3.14's
+    # terminate_workers(); the pool's own processes are ended by their handles, then it is shut down
+    for process in list(getattr(pool, "_processes", {}).values()):
+        process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
