@@ -59,3 +59,13 @@ def test_mrac_time_delay_margin_is_smaller_than_l1s():
     l1 = _run("l1", "delay.seconds=0.02", "delay.seconds=0.15")
     assert [s["status"] for s in mrac] == ["ok", "diverged"]
     assert [s["status"] for s in l1] == ["ok", "ok"]
+
+
+def test_at_gamma_1e6_and_1_ms_mrac_has_no_margin_left():
+    """Γ = 1e6 at the default 1 ms: MRAC diverges without delay, L1 stays bounded with 100 ms."""
+    over = ["controller.gamma=1e6", "duration=3"]
+    mrac, l1 = (summarize(r) for r in run_batch([
+        load_scenario("sinusoid", over + ["controller.type=mrac"]),
+        load_scenario("sinusoid", over + ["controller.type=l1", "delay.seconds=0.1"])], record_trajectory=False))
+    assert mrac["status"] == "diverged" and mrac["diverged_at"] < 0.1
+    assert l1["status"] == "ok"

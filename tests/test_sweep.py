@@ -116,7 +116,8 @@ def test_critical_delay_per_horizon_equals_find_critical_delay(tmp_path, capsys)
     row, = _sweep(capsys, _spec(tmp_path, text), "--workers", "1", "--json")["results"]
     sc = load_scenario("sinusoid", ["duration=1"])
     for h in (0.5, 1.0):
-        assert row["critical_delay"][format(h, "g")] == find_critical_delay(sc, h, 0.01, 0.4).bounded_max
+        expected = find_critical_delay(sc, h, 0.01, 0.4).bounded_max
+        assert row["critical_delay"][format(h, "g")] == pytest.approx(expected, abs=1e-9)
 
 
 BAD = [

@@ -80,7 +80,7 @@ def run_unit(index: int, cells: list[tuple[int, dict, Scenario]], metrics: tuple
                 horizon = sc.duration if h is None else h
                 search = bracket_search(sc, horizon, critical.resolution, critical.max)
                 runs, simulated = runs + search.found.runs, simulated + search.simulated_seconds
-                found[_critical_key(horizon)] = finite_or_none(search.found.bounded_max)
+                found[_critical_key(horizon)] = finite_or_none(round(search.found.bounded_max, 9))  # k × res
             row["critical_delay"] = next(iter(found.values())) if len(found) == 1 else found
         rows.append(row)
     return UnitResult(index, rows, runs, simulated, time.perf_counter() - wall0)
