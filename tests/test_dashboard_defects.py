@@ -286,7 +286,7 @@ def test_every_controller_type_is_offered_with_only_its_own_gains(kind):
         assert p.gamma.visible == (kind == "l1") and p.handles["regressor"].visible == (kind == "l1")
         if kind == "l1-pc":
             assert "not by Γ" in p.controller_note.content
-        loop = headless(controller_type=kind, mode="sinusoid")
+        loop = headless(controller_type=kind, mode="sinusoid", log10_gamma=4.0)  # mrac diverges at 1 ms from Γ = 1e5
         run(loop, 2.0)
         assert loop.sim.status == "ok" and loop.sim.controller.kind == kind
     finally:

@@ -7,6 +7,7 @@ import dataclasses
 import yaml
 
 from app.config import Scenario
+from app.config.robot_variant import joined
 
 from .live_scenario import scenario_for
 from .params import Settings
@@ -37,4 +38,5 @@ def scenario_yaml(scenario: Scenario) -> str:
     """YAML written from the Scenario dataclass, every key spelled out (the strict loader reads it back)."""
     header = ("# l1arm scenario saved from the dashboard; reproduce with:  l1arm run THIS_FILE.yaml --json\n"
               "# (a drag run's live wrist path is not in the file: the wrist stays where it attaches)\n")
-    return header + yaml.safe_dump(_plain(dataclasses.asdict(scenario)), sort_keys=False, allow_unicode=True)
+    return header + yaml.safe_dump(_plain(joined(dataclasses.asdict(scenario))), sort_keys=False,
+                                   allow_unicode=True)
