@@ -1,6 +1,8 @@
-"""l1arm command line: run scenarios, find critical delays, reproduce the paper, benchmark, serve the dashboard.
+"""l1arm command line: run scenarios, compare controllers, find critical delays, reproduce the paper, benchmark, serve the dashboard.
 
     l1arm run SCENARIO [--set KEY=VALUE ...] [--json] [--out DIR]
+    l1arm compare SCENARIO [--controllers l1,l1-pc,mrac,pd,reference-system] [--set KEY=VALUE ...] [--json]
+                  [--out DIR]
     l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
     l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]
                 [--plan] [--resume]
@@ -20,11 +22,15 @@ import math
 import sys
 from pathlib import Path
 
+from controllers import CONTROLLER_TYPES
+
+from .analysis.compare import compare, parse_controllers
 from .analysis.experiments import find_critical_delay
 from .analysis.summary import summarize
 from .config import load_scenario
 from .errors import AppError, UsageError
 from .outputs.atomic import check_out_dir
+from .outputs.compare_report import format_table, write_compare
 from .sim import run_scenario
 
 EXIT_USAGE = 2
@@ -59,6 +65,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     run.add_argument("--json", action="store_true", help="print one JSON object of metrics")
     run.add_argument("--out", type=Path, help="write the trajectory (CSV) and figures here")
+
+    cmp = sub.add_parser("compare", help="run a scenario once per controller type and tabulate the metrics")
+    cmp.add_argument("scenario")
+    cmp.add_argument("--controllers", metavar="NAMES",
+                     help=f"comma-separated controller types (default: all of {','.join(CONTROLLER_TYPES)})")
+    cmp.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    cmp.add_argument("--json", action="store_true", help="print one JSON object {scenario, controllers: [...]}")
+    cmp.add_argument("--out", type=Path, help="write compare.csv and compare.png here")
 
     cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (bisection)")
     cd.add_argument("scenario")
@@ -110,6 +124,21 @@ def cmd_run(args) -> int:
         print(json.dumps(summary))
     else:
         _print_human(summary)
+    return 0
+
+
+def cmd_compare(args) -> int:
+    controllers = parse_controllers(args.controllers)
+    if args.out:
+        check_out_dir(args.out)  # before the runs, not after them
+    rows, results = compare(args.scenario, args.overrides, controllers)
+    files = write_compare(rows, results, args.out) if args.out else []
+    if args.json:
+        print(json.dumps({"scenario": rows[0]["scenario"], "controllers": rows}))
+    else:
+        print(format_table(rows))
+        for f in files:
+            print(f"wrote {f}")
     return 0
 
 
@@ -210,7 +239,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        handler = {"run": cmd_run, "critical-delay": cmd_critical_delay, "sweep": cmd_sweep,
+        handler = {"run": cmd_run, "compare": cmd_compare, "critical-delay": cmd_critical_delay, "sweep": cmd_sweep,
                    "reproduce": cmd_reproduce,
                    "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
         return handler(args)

@@ -138,3 +138,32 @@ def plot_switching(result: RunResult, path_fig8: Path, path_fig9: Path) -> list[
     ax.set_title("Fig. 9 — end-effector path and the wrist's path", fontsize=10)
     _save(fig, path_fig9)
     return [path_fig8, path_fig9]
+
+
+def plot_compare(results: list[RunResult], path: Path) -> Path:
+    """``l1arm compare``: q − qd (top row) and u_T (bottom row) per joint, one colour per controller."""
+    n = results[0].q.shape[1]
+    fig, axes = plt.subplots(2, n, figsize=(3.6 * n, 5.4), squeeze=False, sharex=True)
+    for res in results:
+        label = res.scenario.controller.type + ("" if res.status == "ok" else f" ({res.status})")
+        for j in range(n):
+            line, = axes[0][j].plot(res.t, res.q[:, j] - res.qd[:, j], lw=1.0, label=label)
+            axes[1][j].plot(res.t, res.u_total[:, j], lw=0.9, color=line.get_color())
+    ok = [r for r in results if r.status == "ok" and len(r.t)]
+    if ok and len(ok) < len(results):  # a diverged run's last periods would flatten every other curve
+        for row, field in ((0, None), (1, "u_total")):
+            for j in range(n):
+                x = np.concatenate([(r.q - r.qd)[:, j] if field is None else r.u_total[:, j] for r in ok])
+                pad = 0.1 * (x.max() - x.min()) or 1e-3
+                axes[row][j].set_ylim(x.min() - pad, x.max() + pad)
+    for j in range(n):
+        axes[0][j].set_ylabel(f"q{j + 1} − q{j + 1},d [rad]")
+        axes[1][j].set_ylabel(f"u_T{j + 1} [N m]")
+        axes[1][j].set_xlabel("t [s]")
+    axes[0][0].legend(fontsize=7, loc="best")
+    sc = results[0].scenario
+    fig.suptitle(f"{sc.name} — {results[0].robot}: tracking error and total torque u_T per controller"
+                 + (" (axes fit the runs that stayed bounded)" if ok and len(ok) < len(results) else ""), fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+    return path
