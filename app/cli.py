@@ -74,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", action="store_true", help="print one JSON object {scenario, controllers: [...]}")
     cmp.add_argument("--out", type=Path, help="write compare.csv and compare.png here")
 
-    cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (bisection)")
+    cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (batched bracket search)")
     cd.add_argument("scenario")
     cd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     cd.add_argument("--horizon", type=_positive_float("--horizon"), help="[s] run length (default: the scenario's)")
@@ -170,7 +170,7 @@ def _finite_or_none(x: float) -> float | None:
 
 
 def check_critical_delay_args(scenario, horizon: float | None, resolution: float, high: float) -> float:
-    """The bisection's arguments against the scenario; the horizon it will use [s]."""
+    """The search's arguments against the scenario; the horizon it will use [s]."""
     dt = scenario.sim.dt
     horizon = scenario.duration if horizon is None else horizon
     if int(round(horizon / dt)) < 1:

@@ -107,7 +107,7 @@ def critical_delay_rows(rows: list[Row], ctx: dict, progress: Callable[[str], No
     for omega, (sc, high, paper_ms) in cases.items():
         by_horizon = {}
         for h in CRITICAL_DELAY_HORIZONS_S:
-            progress(f"critical delay, ωc = {omega}, {h:g} s horizon (bisection)")
+            progress(f"critical delay, ωc = {omega}, {h:g} s horizon (batched bracket search)")
             by_horizon[h] = find_critical_delay(sc, horizon=h, resolution=0.001, high=high)
         last = by_horizon[CRITICAL_DELAY_HORIZONS_S[-1]]
         settled[omega] = last
