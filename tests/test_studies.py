@@ -9,7 +9,7 @@ import pytest
 from app.analysis.sweep_spec import load_spec, study_names
 from app.cli import main
 
-EXPECTED = {"margin-vs-gamma": 22, "margin-map": 36, "noise-monte-carlo": 48, "paper-gap": 2}
+EXPECTED = {"margin-vs-gamma": 22, "margin-map": 36, "noise-monte-carlo": 48, "paper-gap": 12}
 
 
 def test_the_registry_holds_the_four_studies():

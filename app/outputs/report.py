@@ -13,6 +13,7 @@ from typing import Callable
 from app.config import load_scenario
 
 from .atomic import check_out_dir, write_text_atomic
+from .report_studies import margin_rows, paper_gap_rows
 from .report_switching import switching_rows
 from .report_table import Row
 from .report_text import render
@@ -39,6 +40,9 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
     srows, sfigs, snotes = switching_rows(out_dir)
     rows += srows
     figures += sfigs
+    progress("studies: delay margin over Γ, the gap to the paper (sweeps)")
+    margin_rows(out_dir, rows, figures, snotes)
+    paper_gap_rows(out_dir, rows, snotes)
     ctx["extra_notes"] = snotes
     ctx["dt"] = {n: load_scenario(n).sim.dt for n in ("sinusoid", "step", "switching")}
     return write_text_atomic(out_dir / "report.md", render(rows, figures, started, ctx))
