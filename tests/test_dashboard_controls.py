@@ -177,9 +177,14 @@ def test_refused_values_are_written_back_to_every_widget(dash):
                     and m["updates"].get("value") == 12.0)
             b.messages.clear()
         assert dash.panel.handles["omega_c"].value == 12.0 and dash.loop.sim.config.omega_c == 12.0
-        a.set_gui("Base motion (eq. 30)", "false")
-        assert wait_for(lambda: dash.panel.handles["base_motion"].value is False)
-        assert dash.loop.settings.base_motion is False
+        a.set_gui("Base motion (eq. 30)", True)  # a real bool is taken
+        assert wait_for(lambda: dash.loop.settings.base_motion is True)
+        a.set_gui("Base motion (eq. 30)", "false")  # viser alone would cast it: bool("false") is True
+        a.set_gui("Base motion (eq. 30)", False)  # then a real False, so we know the string was handled first
+        assert wait_for(lambda: dash.loop.settings.base_motion is False)
+        a.set_gui("Base motion (eq. 30)", "true")  # a string never flips the checkbox
+        time.sleep(0.5)
+        assert dash.panel.handles["base_motion"].value is False and dash.loop.settings.base_motion is False
         assert wait_for(lambda: dash.loop.sim.mode == "static", timeout=15)
         good = np.array(dash.scene.gizmo.position)
         for bad in ((math.nan, 0.0, 0.0), (0.1, 0.2, 0.3, 0.4)):

@@ -9,6 +9,7 @@ import viser
 
 from app.config import load_scenario
 
+from . import strict_gui
 from .address import check_bindable
 from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
@@ -79,6 +80,7 @@ class DashboardApp:
     def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
                  test_mode: bool = False, allowed_origins: tuple[str, ...] = ()):
         self.settings = settings or Settings()
+        strict_gui.install()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
         self.origin_policy = OriginPolicy(host, tuple(allowed_origins))
         with checked_serve(self.origin_policy):
