@@ -10,7 +10,7 @@ from .factory import make_batch_controller, make_controller
 from .l1_batch import L1Batch
 from .mrac import MRACBatch, MRACController
 from .projection import projection
-from .references import BatchSinusoidReference, ConstantReference, SinusoidReference
+from .references import BatchSinusoidReference, ConstantReference
 from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
 from .switching import FOLLOW, STATIC, Supervisor, Switch
 
@@ -18,7 +18,7 @@ __all__ = [
     "FOLLOW", "STATIC", "ReferenceGenerator", "damped_pseudoinverse", "Supervisor", "Switch", "WristEstimator",
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControlInput", "ControllerError", "FilteredDerivative",
     "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
-    "ReferenceSystemController", "SecondOrderLowPass", "SinusoidReference", "make_controller", "projection",
+    "ReferenceSystemController", "SecondOrderLowPass", "make_controller", "projection",
     "L1Batch", "MRACBatch", "MRACController", "make_batch_controller", "BatchSinusoidReference",
     "zoh_discretize",
 ]

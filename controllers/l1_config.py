@@ -16,6 +16,17 @@ REGRESSORS = ("running-max", "instantaneous")
 CONTROLLER_TYPES = ("l1", "l1-pc", "mrac", "pd", "reference-system")
 
 
+def _negative(name: str, value, expected: str) -> float:
+    """``value`` as a finite float < 0, or InvalidParameter naming ``name``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InvalidParameter(name, value, expected) from None
+    if not (math.isfinite(x) and x < 0.0):
+        raise InvalidParameter(name, value, expected)
+    return x
+
+
 @dataclass(frozen=True)
 class L1Config:
     """Parameters of the L1 controller (and of the pd / reference-system / mrac baselines)."""
@@ -40,20 +51,10 @@ class L1Config:
         check_positive("controller.theta_bound", self.theta_bound)
         check_positive("controller.sigma_bound", self.sigma_bound)
         check_positive("controller.projection_epsilon", self.projection_epsilon)
-        try:
-            a_m = float(self.a_m)
-        except (TypeError, ValueError):
-            raise InvalidParameter("controller.a_m", self.a_m, "a negative number (A_m = a_m I Hurwitz)") from None
-        if not (math.isfinite(a_m) and a_m < 0.0):
-            raise InvalidParameter("controller.a_m", self.a_m, "a negative number (A_m = a_m I Hurwitz)")
+        a_m = _negative("controller.a_m", self.a_m, "a negative number (A_m = a_m I Hurwitz)")
         if self.regressor not in REGRESSORS:
             raise InvalidParameter("controller.regressor", self.regressor, " | ".join(REGRESSORS))
-        try:
-            pc_pole = float(self.pc_pole)
-        except (TypeError, ValueError):
-            raise InvalidParameter("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)") from None
-        if not (math.isfinite(pc_pole) and pc_pole < 0.0):
-            raise InvalidParameter("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)")
+        _negative("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)")
         if self.k_sp is not None:
             k = check_positive("controller.k_sp", self.k_sp, allow_zero=True)
             if not a_m - k < 0.0:

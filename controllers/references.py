@@ -21,29 +21,6 @@ class ConstantReference:
         return self.target.copy(), self._zero.copy(), self._zero.copy()
 
 
-class SinusoidReference:
-    """qd = offset + amplitude sin(ω t + phase), per joint (Section 4: ω = 2/3, phases 0, 0, π/2)."""
-
-    def __init__(self, offset, amplitude, omega: float, phase):
-        self.offset = np.array(offset, dtype=float)
-        n = self.offset.size
-        self.amplitude = np.broadcast_to(np.asarray(amplitude, dtype=float), (n,)).copy()
-        self.phase = np.broadcast_to(np.asarray(phase, dtype=float), (n,)).copy()
-        self.omega = float(omega)
-        if not (np.isfinite(self.omega) and self.omega >= 0):
-            raise InvalidParameter("reference.omega", omega, "a finite number >= 0")
-        self._a_w = self.amplitude * self.omega
-        self._a_w2 = -self.amplitude * self.omega * self.omega
-        for name, arr in (("offset", self.offset), ("amplitude", self.amplitude), ("phase", self.phase)):
-            if not np.all(np.isfinite(arr)):
-                raise InvalidParameter(f"reference.{name}", arr.tolist(), "finite numbers")
-
-    def __call__(self, t: float):
-        arg = self.omega * t + self.phase
-        s = np.sin(arg)
-        return self.offset + self.amplitude * s, self._a_w * np.cos(arg), self._a_w2 * s
-
-
 class BatchSinusoidReference:
     """B runs' references in one: qd = offset + amplitude sin(ω t + phase), each (B, n); a step is
     the case amplitude = 0 (qd ≡ offset, q̇d = q̈d = 0 exactly)."""

@@ -16,10 +16,9 @@ import numpy as np
 
 from app.config import Scenario, load_scenario
 from app.sim import run_batch, run_scenario
-from app.sim.batch_run import record
+from app.sim.batch_run import record, tracking_source
 from app.sim.engine import BatchSimulation
-from app.sim.tracking import TrackingTask
-from robots import Kinematics, batch_aba, load_robot
+from robots import batch_aba, load_robot
 
 BATCH_SIZES = (1, 16, 64, 256)
 
@@ -59,8 +58,7 @@ class _TimedPin:
 
 def _split(scenarios: list[Scenario], robot) -> dict:
     """Wall-time fractions (Pinocchio, controller, rest) of one instrumented batch run."""
-    kin = Kinematics(robot)
-    sim = BatchSimulation(scenarios, robot, lambda s: TrackingTask(s.scenarios, robot, kin, s.q0))
+    sim = BatchSimulation(scenarios, robot, tracking_source(robot))
     timed = _TimedPin(batch_aba.pin)
     step, ctrl_time = sim.controller.step, [0.0]
 

@@ -1,5 +1,5 @@
 """The per-run parts of a batched simulation that are not plant or controller: the delay line,
-velocity noise with one seeded stream per run, base motion (eq. 30), and per-run references.
+velocity noise with one seeded stream per run and base motion (eq. 30).
 
 Each works on arrays with a leading run axis; a single run is a batch of one.
 """
@@ -10,10 +10,6 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import AppError, quoted
-from controllers import BatchSinusoidReference
-from robots import Robot
-
-from .build import resolve_joint_spec
 
 
 class BatchDelayLine:
@@ -104,21 +100,3 @@ class BatchBaseMotion:
         s, c = np.sin(self.omega * t), np.cos(self.omega * t)
         a = self.amplitude[:, None] * np.stack([s, c, c], axis=1)
         return np.where(self.enabled[:, None], a, 0.0)
-
-
-def batch_reference(scenarios: list[Scenario], robot: Robot, q0: np.ndarray) -> BatchSinusoidReference:
-    """The step (qd ≡ q0 + α) or sinusoid reference of each trajectory-tracking scenario, as one."""
-    B, n = len(scenarios), robot.nv
-    offset, amplitude, omega, phase = np.zeros((B, n)), np.zeros((B, n)), np.zeros(B), np.zeros((B, n))
-    for k, sc in enumerate(scenarios):
-        ref = sc.reference
-        if ref.type == "step":
-            offset[k] = q0[k] + ref.alpha
-        elif ref.type == "sinusoid":
-            offset[k] = resolve_joint_spec(ref.offset, robot, "reference.offset")
-            amplitude[k] = ref.amplitude
-            omega[k] = ref.omega
-            phase[k] = resolve_joint_spec(ref.phase, robot, "reference.phase")
-        else:
-            raise AppError(f"reference.type: {quoted(ref.type)} is not a trajectory-tracking reference")
-    return BatchSinusoidReference(offset, amplitude, omega, phase)

@@ -42,7 +42,7 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
         sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
     wall0 = time.perf_counter()
     for p in range(steps):
-        last = sim.step()
+        last = sim.step(estimates=keep)
         if last is None:
             break
         if on_step is not None:
@@ -73,7 +73,8 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
     return results
 
 
-def _tracking_source(robot: Robot):
+def tracking_source(robot: Robot):
+    """The engine's source for trajectory-tracking runs of ``robot`` (a ``TrackingTask`` over the batch)."""
     kinematics = Kinematics(robot)
     return lambda sim: TrackingTask(sim.scenarios, robot, kinematics, sim.q0)
 
@@ -88,7 +89,7 @@ def run_batch(scenarios: list[Scenario], record_trajectory: bool = True,
     for idx in group_batches(scenarios):
         group = [scenarios[i] for i in idx]
         robot = load_scenario_robot(group[0], robots)
-        sim = BatchSimulation(group, robot, _tracking_source(robot))
+        sim = BatchSimulation(group, robot, tracking_source(robot))
         steps = int(round(group[0].duration / sim.dt))
         for i, res in zip(idx, record(sim, steps, record_trajectory)):
             results[i] = res

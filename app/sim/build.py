@@ -12,7 +12,7 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import ScenarioError, quoted
-from controllers import ConstantReference, SinusoidReference
+from controllers import BatchSinusoidReference
 from robots import InvalidRobotEntry, Robot, RobotError, load_robot
 
 PAPER_PHASE = (0.0, 0.0, math.pi / 2)  # [rad] q1d = q2d = sin ωt, q3d = cos ωt (Section 4)
@@ -63,15 +63,22 @@ def resolve_joint_spec(spec, robot: Robot, what: str, reference_q0=None) -> np.n
                                               f"got {arr.size}") from None
 
 
-def tracking_reference(scenario: Scenario, robot: Robot, q0: np.ndarray):
-    """The step (qd ≡ q0 + α) or sinusoid reference of a trajectory-tracking scenario."""
-    ref = scenario.reference
-    if ref.type == "step":
-        return ConstantReference(q0 + ref.alpha)
-    if ref.type == "sinusoid":
-        return SinusoidReference(resolve_joint_spec(ref.offset, robot, "reference.offset"), ref.amplitude,
-                                 ref.omega, resolve_joint_spec(ref.phase, robot, "reference.phase"))
-    raise ScenarioError("scenario", "reference.type", f"{quoted(ref.type)} is not a trajectory-tracking reference")
+def batch_reference(scenarios: list[Scenario], robot: Robot, q0: np.ndarray) -> BatchSinusoidReference:
+    """The step (qd ≡ q0 + α) or sinusoid reference of each trajectory-tracking scenario, as one."""
+    B, n = len(scenarios), robot.nv
+    offset, amplitude, omega, phase = np.zeros((B, n)), np.zeros((B, n)), np.zeros(B), np.zeros((B, n))
+    for k, sc in enumerate(scenarios):
+        ref = sc.reference
+        if ref.type == "step":
+            offset[k] = q0[k] + ref.alpha
+        elif ref.type == "sinusoid":
+            offset[k] = resolve_joint_spec(ref.offset, robot, "reference.offset")
+            amplitude[k] = ref.amplitude
+            omega[k] = ref.omega
+            phase[k] = resolve_joint_spec(ref.phase, robot, "reference.phase")
+        else:
+            raise ScenarioError("scenario", "reference.type", f"{quoted(ref.type)} is not a trajectory-tracking reference")
+    return BatchSinusoidReference(offset, amplitude, omega, phase)
 
 
 def initial_q(scenario: Scenario, robot: Robot) -> np.ndarray:
@@ -79,13 +86,7 @@ def initial_q(scenario: Scenario, robot: Robot) -> np.ndarray:
     q_ref0 = None
     if scenario.initial.q == "reference":
         if scenario.reference.type == "sinusoid":
-            q_ref0 = tracking_reference(scenario, robot, np.zeros(robot.nv))(0.0)[0]
+            q_ref0 = batch_reference([scenario], robot, np.zeros((1, robot.nv)))(0.0)[0][0]
         else:
             q_ref0 = np.zeros(robot.nv) if scenario.robot == "paper-arm" else np.array(robot.home)
     return resolve_joint_spec(scenario.initial.q, robot, "initial.q", q_ref0)
-
-
-def base_acceleration(spec, t: float) -> np.ndarray:
-    """Eq. 30: a_world_base = A (sin ωt, cos ωt, cos ωt) [m/s²]."""
-    s, c = math.sin(spec.omega * t), math.cos(spec.omega * t)
-    return spec.amplitude * np.array([s, c, c])

@@ -142,9 +142,9 @@ class BatchSimulation:
             self._done[k] = self.k
             self.status[k], self.diverged_at[k], self.reason[k] = "diverged", self.t, reason
 
-    def step(self) -> dict[str, np.ndarray] | None:
+    def step(self, estimates: bool = True) -> dict[str, np.ndarray] | None:
         """One control period of every active run; the period's arrays (B, n) by name, or None once
-        every run has ended."""
+        every run has ended. ``estimates=False`` leaves η̂ out (runs that record no trajectory)."""
         n, dt = self.n, self.dt
         q, v = self.plant.q, self.plant.v
         noisy = self.noise.any_active
@@ -190,7 +190,7 @@ class BatchSimulation:
         self._u_prev = u
         self.last = {"t": self.t, "q": q, "v": v, "qd": qd, "qd_dot": qd_dot, "u": u, "u_applied": u_applied,
                      "u_total": u_total, "r": r, "r_tilde": self.controller.r_tilde,
-                     "eta_hat": self.controller.eta_hat()}
+                     "eta_hat": self.controller.eta_hat() if estimates else None}
         self.k += 1
         self.t = self.k * dt
         return self.last

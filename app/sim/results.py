@@ -112,16 +112,6 @@ class RunResult:
     def real_time_factor(self) -> float:
         return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
-    @classmethod
-    def from_records(cls, scenario: Scenario, robot: str, status: str, diverged_at, reason: str, dt: float,
-                     wall_time: float, records: list[StepRecord], n: int,
-                     command: CommandLog | None = None, sim_time: float | None = None) -> "RunResult":
-        done = len(records)
-        arrays = {k: np.array([getattr(rec, k) for rec in records]).reshape(done, n) for k in TRAJECTORY_FIELDS}
-        t = np.array([rec.t for rec in records])
-        return cls(scenario=scenario, robot=robot, status=status, diverged_at=diverged_at, reason=reason,
-                   sim_time=done * dt if sim_time is None else sim_time, wall_time=wall_time, t=t, command=command, **arrays)
-
 
 def bytes_per_recorded_step(n: int, runs: int = 1) -> int:
     """What one period costs while ``runs`` runs record: the preallocated (steps, runs, n) arrays of

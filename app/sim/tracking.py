@@ -1,6 +1,6 @@
 """Trajectory tracking: step or sinusoid references, no wrist, no external force (Section 4).
 
-``TrackingTask`` supplies the references of B runs at once (``batch_parts.batch_reference``) and,
+``TrackingTask`` supplies the references of B runs at once (``build.batch_reference``) and,
 for a live single run, answers the viewer's questions the way every task does.
 """
 
@@ -13,7 +13,7 @@ import numpy as np
 from app.config import Scenario
 from robots import Kinematics, Robot
 
-from .batch_parts import batch_reference
+from .build import batch_reference
 
 _NONE: tuple[int, ...] = ()
 
