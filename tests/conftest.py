@@ -18,3 +18,15 @@ def catalog_robot(request):
 @pytest.fixture
 def paper_arm():
     return cached_robot("paper-arm")
+
+
+@pytest.fixture
+def dash():
+    """A dashboard served on 127.0.0.1 (a free port, light rendering), stopped after the test."""
+    from app.dashboard.app import DashboardApp  # viser only for the tests that use it
+    from app.dashboard.params import Settings
+    from tests.viser_client import free_port
+
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    yield app
+    app.stop()

@@ -20,13 +20,6 @@ from tests.viser_client import ViserTestClient, free_port, wait_for
 PLAY = ("❚❚ Pause", "▶ Play")
 
 
-@pytest.fixture
-def dash():
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
-    yield app
-    app.stop()
-
-
 def _transfer(c: ViserTestClient, timeout: float = 10.0) -> tuple[str, bytes]:
     start = c.until(lambda m: m.get("type") == "FileTransferStartDownload", timeout=timeout)
     uuid, parts = start["transfer_uuid"], start["part_count"]

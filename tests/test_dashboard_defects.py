@@ -25,13 +25,6 @@ def run(loop: SimulationLoop, seconds: float) -> None:
         loop.plots.maybe_add(loop.sim)
 
 
-@pytest.fixture
-def dash():
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
-    yield app
-    app.stop()
-
-
 @pytest.mark.parametrize("delay_ms", [150.0, 200.0])
 def test_delay_raised_live_stays_bounded(delay_ms):
     """Sinusoid, delay raised from 0 mid-run: bounded for 30 s, as from Reset (history kept, change ramped)."""

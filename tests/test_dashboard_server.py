@@ -7,14 +7,7 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.params import Settings
-from tests.viser_client import ViserTestClient, free_port, wait_for
-
-
-@pytest.fixture
-def dash():
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
-    yield app
-    app.stop()
+from tests.viser_client import ViserTestClient, wait_for
 
 
 def test_binds_loopback_and_reports_its_port(dash):
