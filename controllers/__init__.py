@@ -2,7 +2,11 @@
 
 from .errors import ControllerError, InvalidParameter
 from .filters import FilteredDerivative, FirstOrderLowPass, SecondOrderLowPass, zoh_discretize
-from .l1_config import CONTROLLER_TYPES, REGRESSORS, L1Config
+from .l1_config import CONTROLLER_TYPES, MODEL_BASED, REGRESSORS, L1Config
+from .model_gains import ComputedTorqueGains, SlotineLiGains
+from .dynamics_model import DynamicsModel, JointState
+from .computed_torque import ComputedTorqueBatch
+from .slotine_li import SlotineLiBatch
 from .interface import ControlInput, JointController
 from .l1_sampled import L1Controller, L1State
 from .baselines import PDController, ReferenceSystemController
@@ -20,5 +24,6 @@ __all__ = [
     "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "make_controller", "projection",
     "L1Batch", "MRACBatch", "MRACController", "make_batch_controller", "BatchSinusoidReference",
-    "zoh_discretize",
+    "zoh_discretize", "MODEL_BASED", "ComputedTorqueGains", "SlotineLiGains", "DynamicsModel", "JointState",
+    "ComputedTorqueBatch", "SlotineLiBatch",
 ]

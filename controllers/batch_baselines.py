@@ -12,9 +12,12 @@ from .filters import SecondOrderLowPass
 from .l1_config import L1Config
 
 
-class _BatchBase:
+class BaselineBatch:
+    """What a batched controller without a predictor shares: no η̂ (zeros), no r̃, nothing to re-initialise."""
+
     kind = "base"
     needs_true_f = False
+    needs_model = False  # True: the constructor takes ``dynamics`` and step reads ``joint`` (a JointState)
 
     def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
         if not configs:
@@ -43,7 +46,7 @@ class _BatchBase:
         return np.zeros((self.B, self.n))
 
 
-class PDBatch(_BatchBase):
+class PDBatch(BaselineBatch):
     """u = 0: the torque is A_m r alone."""
 
     kind = "pd"
@@ -53,7 +56,7 @@ class PDBatch(_BatchBase):
         return z, z.copy()
 
 
-class ReferenceBatch(_BatchBase):
+class ReferenceBatch(BaselineBatch):
     """η = the true f, supplied by the simulation: u = C(s) f, the Γ → ∞ limit [17–19]."""
 
     kind = "reference-system"

@@ -123,6 +123,7 @@ class L1Batch:
     # -- one sample -----------------------------------------------------------------------------
     kind = "l1"
     needs_true_f = False
+    needs_model = False
 
     def step(self, r: np.ndarray, *, u_pred: np.ndarray | None = None, f_true: np.ndarray | None = None,
              active: np.ndarray | None = None):

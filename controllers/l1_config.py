@@ -1,4 +1,4 @@
-"""The parameters of the L1 controller (and of the pd / reference-system baselines), validated once.
+"""The parameters of the L1 controller and of the baselines it is compared with, validated once.
 
 See ``docs/model.md`` for the paper's values: Γ = 1e5, A_m = −5 I, Λ = I, C(s) with ωc = 12 rad/s,
 ζ = 0.7, K_sp = 6 √Γ I + A_m.
@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .errors import InvalidParameter, check_positive
+from .model_gains import ComputedTorqueGains, SlotineLiGains
 
 REGRESSORS = ("running-max", "instantaneous")
-CONTROLLER_TYPES = ("l1", "l1-pc", "mrac", "pd", "reference-system")
+CONTROLLER_TYPES = ("l1", "l1-pc", "mrac", "slotine-li", "computed-torque", "pd", "reference-system")
+MODEL_BASED = ("slotine-li", "computed-torque")  # the types given a robot model (controllers.dynamics_model)
 
 
 def _negative(name: str, value, expected: str) -> float:
@@ -42,6 +44,8 @@ class L1Config:
     regressor: str = "running-max"
     k_sp: float | None = None  # predictor gain; None: 6 √Γ + a_m (the paper's)
     pc_pole: float = -10.0  # [1/s] A_s = pc_pole I of the piecewise-constant law (l1-pc; see l1_pc_batch)
+    slotine_li: SlotineLiGains = field(default_factory=SlotineLiGains)  # the slotine-li type's own section
+    computed_torque: ComputedTorqueGains = field(default_factory=ComputedTorqueGains)  # computed-torque's
 
     def __post_init__(self):
         check_positive("controller.gamma", self.gamma, allow_zero=True)
@@ -55,6 +59,9 @@ class L1Config:
         if self.regressor not in REGRESSORS:
             raise InvalidParameter("controller.regressor", self.regressor, " | ".join(REGRESSORS))
         _negative("controller.pc_pole", self.pc_pole, "a negative number (A_s Hurwitz)")
+        for name, cls in (("slotine_li", SlotineLiGains), ("computed_torque", ComputedTorqueGains)):
+            if not isinstance(getattr(self, name), cls):
+                raise InvalidParameter(f"controller.{name}", getattr(self, name), f"a {cls.__name__}")
         if self.k_sp is not None:
             k = check_positive("controller.k_sp", self.k_sp, allow_zero=True)
             if not a_m - k < 0.0:

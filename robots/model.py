@@ -17,7 +17,7 @@ import pinocchio as pin
 import yaml
 
 from .errors import DimensionError, InvalidRobotEntry, RobotError, UnknownRobot
-from .paper_arm import PaperArmParameters, build_paper_arm
+from .paper_arm import PAYLOAD_JOINT, PaperArmParameters, build_paper_arm, paper_arm_payload
 
 CATALOG_PATH = Path(__file__).with_name("catalog.yaml")
 _ENTRY_KEYS = {"description", "source", "joint_order", "ee_frame", "home", "locked_joints",
@@ -78,6 +78,7 @@ class Robot:
     friction: np.ndarray  # [N m s/rad] public order
     description: str = ""
     pin_index: np.ndarray = field(default=None)  # public i -> Pinocchio velocity index
+    payload: tuple[int, pin.Inertia] | None = None  # (Pinocchio joint id, its inertia in that joint's frame)
 
     def __post_init__(self):
         nv = self.model.nv
@@ -133,11 +134,14 @@ def robot_from_entry(name: str, entry: dict) -> Robot:
     if source == "builtin:paper-arm":
         radius = float(entry.get("link_radius", PaperArmParameters.link_radius))
         payload = float(entry.get("payload", PaperArmParameters.me))  # [kg] the tip mass (a variant's)
-        model, visual = build_paper_arm(PaperArmParameters(link_radius=radius, me=payload))
+        params = PaperArmParameters(link_radius=radius, me=payload)
+        model, visual = build_paper_arm(params)
+        payload_part = (model.getJointId(PAYLOAD_JOINT), paper_arm_payload(params))
     elif source.startswith("urdf:"):
         for key in ("link_radius", "payload"):
             if key in entry:
                 raise InvalidRobotEntry(name, key, f"only builtin:paper-arm has a {key.replace('_', ' ')}")
+        payload_part = None
         share = example_robot_data_share()
         urdf = share / "example-robot-data" / "robots" / source[len("urdf:"):]
         if not urdf.is_file():
@@ -170,7 +174,7 @@ def robot_from_entry(name: str, entry: dict) -> Robot:
     model.armature = armature_pin
     return Robot(name=name, model=model, visual_model=visual, ee_frame=str(entry["ee_frame"]),
                  home=np.asarray(entry["home"], dtype=float), joint_names=tuple(order), friction=friction,
-                 description=str(entry.get("description", "")), pin_index=pin_index)
+                 description=str(entry.get("description", "")), pin_index=pin_index, payload=payload_part)
 
 
 def load_robot(name: str, variant: dict | None = None) -> Robot:

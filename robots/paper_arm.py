@@ -23,6 +23,7 @@ from .errors import RobotError
 
 #: Pinocchio joint names in the paper's order (q1 shoulder, q2 elbow, q3 base yaw).
 PAPER_JOINT_ORDER = ("shoulder", "elbow", "base_yaw")
+PAYLOAD_JOINT = "elbow"  # the joint whose body carries the payload
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,13 @@ def _cylinder_inertia(mass: float, length: float, radius: float) -> pin.Inertia:
     return pin.Inertia(mass, com, np.diag([i_xx, i_xx, i_zz]))
 
 
+def paper_arm_payload(params: PaperArmParameters | None = None) -> pin.Inertia:
+    """The payload: a point mass ``me`` at the tip of link 2, in the elbow joint's frame
+    (``PAYLOAD_JOINT``). ``build_paper_arm`` adds it to link 2's inertia."""
+    p = params or PaperArmParameters()
+    return pin.Inertia(p.me, np.array([0.0, 0.0, p.L2]), np.zeros((3, 3)))
+
+
 def build_paper_arm(params: PaperArmParameters | None = None) -> tuple[pin.Model, pin.GeometryModel]:
     """Return (model, visual_model) of the paper's arm; joint order is Pinocchio's (yaw first)."""
     import coal  # Pinocchio's collision library; shapes for the visual model
@@ -80,7 +88,7 @@ def build_paper_arm(params: PaperArmParameters | None = None) -> tuple[pin.Model
     j_el = model.addJoint(j_sh, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0.0, 0.0, p.L1])), "elbow")
     link2 = _cylinder_inertia(p.m2, p.L2, p.link_radius)
     if p.me > 0.0:
-        link2 = link2 + pin.Inertia(p.me, np.array([0.0, 0.0, p.L2]), np.zeros((3, 3)))
+        link2 = link2 + paper_arm_payload(p)
     model.appendBodyToJoint(j_el, link2, pin.SE3.Identity())
     f_el = model.addJointFrame(j_el, model.getFrameId("link1"))
     model.addBodyFrame("link2", j_el, pin.SE3.Identity(), f_el)

@@ -65,7 +65,7 @@ def test_smoothness_is_the_rms_of_the_finite_difference_of_u_total(tmp_path, cap
         np.testing.assert_allclose(row["u_total_rate_rms"], expected, rtol=1e-9)
 
 
-@pytest.mark.parametrize("names,bad", [("l1,slotine-li", "'slotine-li'"), ("l1,,pd", "''"), ("PD", "'PD'")])
+@pytest.mark.parametrize("names,bad", [("l1,slotine", "'slotine'"), ("l1,,pd", "''"), ("PD", "'PD'")])
 def test_unknown_controller_is_one_line_exit_2(capsys, names, bad):
     """An unknown --controllers entry: exit 2, one line naming it and every allowed controller."""
     assert main(["compare", "sinusoid", "--controllers", names]) == 2
@@ -74,7 +74,7 @@ def test_unknown_controller_is_one_line_exit_2(capsys, names, bad):
     lines = captured.err.splitlines()
     assert len(lines) == 1
     assert lines[0] == (f"l1arm: error: --controllers: unknown controller {bad}: expected a comma-separated list "
-                        "of l1, l1-pc, mrac, pd, reference-system")
+                        "of l1, l1-pc, mrac, slotine-li, computed-torque, pd, reference-system")
 
 
 def test_controller_given_twice_is_exit_2(capsys):

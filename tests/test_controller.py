@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from controllers import (CONTROLLER_TYPES, ControlInput, InvalidParameter, L1Config, L1Controller, L1State,
+from controllers import (CONTROLLER_TYPES, MODEL_BASED, ControlInput, InvalidParameter, L1Config, L1Controller, L1State,
                          SecondOrderLowPass, make_controller, projection)
 from controllers.l1_law import adaptation_rates, estimate, filter_rate, predictor_rate
 
@@ -225,7 +225,10 @@ def test_live_retuning_keeps_estimates_and_u_continuous():
     assert ctrl.config.gamma == 1e6 and ctrl._batch.configs[0].omega_c == 8.0
 
 
-@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+SINGLE_RUN_TYPES = [k for k in CONTROLLER_TYPES if k not in MODEL_BASED]
+
+
+@pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
 def test_returned_arrays_are_read_only(kind):
     """Writing to what step or a property returned raises, and the controller's state is unchanged."""
     ctrl = make_controller(kind, L1Config(), 3, 0.001)
@@ -256,12 +259,15 @@ def test_l1_state_is_copied_and_read_only():
 
 
 def test_make_controller_builds_every_type():
-    """Every CONTROLLER_TYPES entry builds a controller of that kind; another name is refused."""
-    for kind in CONTROLLER_TYPES:
+    """Every model-free type builds a single-run controller of that kind; a model-based type (it
+    runs batched, given a model) and another name are refused, naming the allowed types."""
+    for kind in SINGLE_RUN_TYPES:
         ctrl = make_controller(kind, L1Config(), 2, 0.001)
         assert ctrl.kind == kind and ctrl.needs_true_f == (kind == "reference-system")
-    with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| l1-pc \| mrac \| pd \| reference-system, got 'pid'"):
-        make_controller("pid", L1Config(), 2, 0.001)
+    for kind in ("pid", *MODEL_BASED):
+        with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| l1-pc \| mrac \| pd \| "
+                                                   r"reference-system \(a single-run, model-free type\), got '"):
+            make_controller(kind, L1Config(), 2, 0.001)
 
 
 def test_reference_system_needs_f_true():
@@ -271,7 +277,7 @@ def test_reference_system_needs_f_true():
         ctrl.step(ControlInput(np.zeros(2)))
 
 
-@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+@pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
 def test_step_rejects_r_of_the_wrong_shape(kind):
     """step checks that r has one entry per joint."""
     ctrl = make_controller(kind, L1Config(), 2, 0.001)

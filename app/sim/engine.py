@@ -2,10 +2,13 @@
 
 Per period and per run: measure (velocity noise from the run's own stream), ask the source for
 (qd, q̇d, q̈d), check divergence, form r = ė + Λ e, run the controller, pass its command through
-the delay line and advance the plant by dt in ``sim.substeps`` sub-steps. The A_m r part of
-u_T = u + A_m r is closed continuously inside the plant integration (a fast joint servo:
-stiffness −a_m Λ, damping −a_m on the measured state) unless the run's delay applies to the
-total torque, in which case the sampled u_T goes through the delay line (docs/model.md#delay).
+the delay line and advance the plant by dt in ``sim.substeps`` sub-steps. The g r part of
+u_T = u + g r is closed continuously inside the plant integration (a fast joint servo:
+stiffness −g Λ, damping −g on the measured state; g = A_m for L1, −K_D for Slotine–Li, 0 for
+computed torque: the controller's ``servo_gains``) unless the run's delay applies to the total
+torque, in which case the sampled u_T goes through the delay line (docs/model.md#delay).
+The model-based controllers also read the joint state (``JointState``) and are given the robot's
+dynamics (``RigidBodyDynamics``, ``dynamics``).
 
 Every array has a leading run axis; a single run is a batch of one (``Simulation``). A run that
 diverges is frozen with its status, time and reason; the others go on. Runs in one batch share
@@ -18,8 +21,8 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import AppError, quoted
-from controllers import make_batch_controller
-from robots import BatchPlant, Robot
+from controllers import JointState, make_batch_controller
+from robots import BatchPlant, RigidBodyDynamics, Robot, RobotError
 
 from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
 from .build import initial_q, resolve_joint_spec, robot_key
@@ -54,7 +57,8 @@ class BatchSimulation:
         self.configs = [sc.controller.l1_config() for sc in scenarios]
         self.kind = sc0.controller.type
         self.plant = BatchPlant(robot, self.q0, self.v0)
-        self.controller = make_batch_controller(self.kind, self.configs, self.n, self.dt)
+        self._models: dict[float, RigidBodyDynamics] = {}
+        self.controller = self.new_controller(self.kind)  # sync_servo reads its servo gains
         self.source = source_factory(self)
         self.noise = BatchNoise(scenarios, self.n)
         self.base = BatchBaseMotion(scenarios)
@@ -80,6 +84,26 @@ class BatchSimulation:
         self.controller.reset((self.v0 - qd_dot) + self.lam[:, None] * (self.q0 - qd))
         self.last: dict[str, np.ndarray] | None = None
 
+    def dynamics(self, payload_scale: float = 1.0) -> RigidBodyDynamics:
+        """The robot's model for the model-based controllers (``payload_scale`` ≠ 1: a wrong payload), cached."""
+        if payload_scale not in self._models:
+            try:
+                self._models[payload_scale] = RigidBodyDynamics(self.robot, payload_scale)
+            except RobotError as exc:
+                raise AppError(f"controller.computed_torque.payload_scale: {exc}") from None
+        return self._models[payload_scale]
+
+    def new_controller(self, kind: str):
+        """A controller of type ``kind`` for every run's config (the model-based ones get ``dynamics``)."""
+        return make_batch_controller(kind, self.configs, self.n, self.dt, dynamics=self.dynamics)
+
+    def set_controller(self, kind: str, r0: np.ndarray) -> None:
+        """Swap every run's controller for a new one of type ``kind`` started from r = r0 (B, n)."""
+        new = self.new_controller(kind)
+        new.reset(r0)
+        self.controller, self.kind = new, kind
+        self.sync_servo()
+
     @property
     def done(self) -> np.ndarray:
         """Periods completed per run (B,)."""
@@ -87,17 +111,21 @@ class BatchSimulation:
 
     # -- parameters that change live or per run ----------------------------------------------
     def sync_servo(self) -> None:
-        """The plant closes A_m r continuously (stiffness −a_m Λ, damping −a_m) for every run except
-        those whose delay applies to u_T, which is then sampled and held. Also the per-run flags
-        the step reads (they change only here: at the start and on a live change)."""
-        self._lam2, self._am2 = self.lam[:, None], self.a_m[:, None]  # views: they follow set_config
+        """The plant closes g r continuously (stiffness −g Λ, damping −g), g the controller's servo
+        gain — A_m for L1 and the model-free baselines, −K_D for Slotine–Li, 0 for computed torque
+        (``servo_gains``) — for every run except those whose delay applies to u_T, which is then
+        sampled and held. Also the per-run flags the step reads (they change only here: at the
+        start, on a live change and on a new controller)."""
+        gains = getattr(self.controller, "servo_gains", None)
+        self.servo = np.array(gains() if gains is not None else self.a_m, dtype=float)  # [N m s/rad] (B,)
+        self._lam2, self._g2 = self.lam[:, None], self.servo[:, None]
         delayed = self.delay.steps > 0
         self.total_through_delay = self.applies_total & delayed
         self._any_total = bool(self.total_through_delay.any())
         self._fed = self.in_predictor & delayed & ~self.total_through_delay  # predictors fed the delayed u
         self._any_fed = bool(self._fed.any())
         self._push = self._any_total or bool(delayed.any()) or self.delay.keeps_history
-        gain = np.where(self.total_through_delay, 0.0, -self.a_m)[:, None] * np.ones(self.n)
+        gain = np.where(self.total_through_delay, 0.0, -self.servo)[:, None] * np.ones(self.n)
         self.plant.set_servo(gain * self.lam[:, None], gain)
 
     def set_config(self, k: int, config) -> None:
@@ -151,7 +179,7 @@ class BatchSimulation:
         noise = self.noise.sample(self.t) if noisy else None
         v_meas = v + noise if noisy else v
         qd, qd_dot, qd_ddot = self.source.reference(self.t, q, v_meas)
-        lam, a_m = self._lam2, self._am2
+        lam, g = self._lam2, self._g2  # g: the servo gain (A_m unless the controller says otherwise)
         e = q - qd
         self._check_divergence(e, v)
         active = self.active
@@ -166,8 +194,9 @@ class BatchSimulation:
         if self._any_fed:  # the u the plant receives this period, for the runs whose predictor sees it
             u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], self.controller.u_now())
         everyone = self.n_active == self.B
-        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active)
-        u_total = u + a_m * r
+        model = {"joint": JointState(q, v_meas, qd, qd_dot, qd_ddot)} if self.controller.needs_model else {}
+        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active, **model)
+        u_total = u + g * r
         tau_ext = self.source.external_torque()
         if tau_ext is not None:
             self.plant.set_external_torque(tau_ext)
@@ -180,9 +209,9 @@ class BatchSimulation:
             u_applied, rate_applied = out[:, :n], out[:, n:]
         else:
             u_applied, rate_applied = u, u_rate
-        # u_T = u + a_m (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
-        ff = u_applied + a_m * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
-        ff_rate = rate_applied + a_m * (-qd_ddot - lam * qd_dot)
+        # u_T = u + g (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
+        ff = u_applied + g * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
+        ff_rate = rate_applied + g * (-qd_ddot - lam * qd_dot)
         if any_total:  # the sampled u_T, held over each period
             ff = np.where(total[:, None], u_applied, ff)
             ff_rate = np.where(total[:, None], 0.0, ff_rate)

@@ -14,7 +14,6 @@ import dataclasses
 import numpy as np
 
 from app.config import Scenario
-from controllers import make_batch_controller
 from robots import Kinematics, Robot, load_robot
 
 from .batch_run import record
@@ -160,9 +159,7 @@ class Simulation:
         engine = self.engine
         if kind == engine.kind:
             return
-        new = make_batch_controller(kind, engine.configs, engine.n, engine.dt)
-        new.reset((self.last.r if self.last is not None else np.zeros(engine.n))[None])
-        engine.controller, engine.kind = new, kind
+        engine.set_controller(kind, (self.last.r if self.last is not None else np.zeros(engine.n))[None])
 
     def set_delay(self, seconds: float, applies_to: str | None = None) -> None:
         """Change the delay live; a longer delay reads the commands really sent (within the capacity)."""
