@@ -13,6 +13,7 @@ from typing import Callable
 from app.config import load_scenario
 
 from .atomic import check_out_dir, write_text_atomic
+from .report_compare import comparison_section
 from .report_studies import margin_rows, paper_gap_rows
 from .report_switching import switching_rows
 from .report_table import Row
@@ -44,5 +45,6 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
     margin_rows(out_dir, rows, figures, snotes)
     paper_gap_rows(out_dir, rows, snotes)
     ctx["extra_notes"] = snotes
+    ctx["comparison"] = comparison_section(progress)
     ctx["dt"] = {n: load_scenario(n).sim.dt for n in ("sinusoid", "step", "switching")}
     return write_text_atomic(out_dir / "report.md", render(rows, figures, started, ctx))

@@ -109,5 +109,6 @@ def render(rows: list[Row], figures: list[str], started, ctx: dict) -> str:
         _disturbance_text(ctx),
     ]
     lines += ctx["extra_notes"]
+    lines += ctx.get("comparison", [])
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures] + [""]
     return "\n".join(lines)
