@@ -98,6 +98,7 @@ class ReferenceGenerator:
         self._qd = np.array(qd0, dtype=float).reshape(self.n)
         self._qd_dot = np.zeros(self.n)
         self._qd_ddot = np.zeros(self.n)
+        self._fresh = True  # no previous q̇d since the reset: q̈d is not defined across it
 
     @property
     def qd(self) -> np.ndarray:
@@ -118,10 +119,15 @@ class ReferenceGenerator:
         return qd_dot
 
     def update(self, p_target: np.ndarray, p_target_dot: np.ndarray):
-        """Reference now -> (qd, q̇d, q̈d); then qd advances by dt (explicit Euler: Ψ dt = 0.005)."""
+        """Reference now -> (qd, q̇d, q̈d); then qd advances by dt (explicit Euler: Ψ dt = 0.005).
+
+        q̈d is the backward difference of q̇d, and 0 at the first sample after a reset: q̇d starts
+        there with a step (following starts from rest), whose difference would be an impulse of
+        up to ~2500 rad/s² that the model-based laws would feed forward as torque."""
         qd = self._qd
         qd_dot = self.velocity(qd, p_target, p_target_dot)
-        self._qd_ddot = (qd_dot - self._qd_dot) / self.dt
+        self._qd_ddot = np.zeros(self.n) if self._fresh else (qd_dot - self._qd_dot) / self.dt
+        self._fresh = False
         self._qd_dot = qd_dot
         self._qd = qd + self.dt * qd_dot
         return qd.copy(), qd_dot.copy(), self._qd_ddot.copy()

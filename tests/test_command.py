@@ -193,3 +193,22 @@ def test_damped_pseudoinverse_minimises_the_damped_residual():
         b = rng.normal(size=3)
         x = damped_pseudoinverse(J, 0.05) @ b
         np.testing.assert_allclose(J.T @ (J @ x - b) + 0.05**2 * x, 0.0, atol=1e-10)
+
+
+def test_generator_reports_no_acceleration_impulse_across_a_reset():
+    """q̈d is 0 at the first sample after a reset (q̇d starts there with a step from rest) and the
+    backward difference of q̇d at every later sample; so a start of following feeds the model-based
+    laws no impulse (it was ~2500 rad/s² on the paper's switching run)."""
+    from robots import load_robot
+    robot = load_robot("paper-arm")
+    gen = ReferenceGenerator(Kinematics(robot), robot.nv, 0.001, q_home=robot.home)
+    target = Kinematics(robot).ee_position(robot.home) + np.array([0.05, 0.0, -0.05])
+    for _ in range(2):  # a fresh generator, then one reset mid-way
+        _, qd_dot0, qd_ddot0 = gen.update(target, np.zeros(3))
+        assert np.abs(qd_dot0).max() > 0.1 and np.all(qd_ddot0 == 0.0)
+        previous = qd_dot0
+        for _ in range(5):
+            _, qd_dot, qd_ddot = gen.update(target, np.zeros(3))
+            np.testing.assert_allclose(qd_ddot, (qd_dot - previous) / 0.001, rtol=1e-12, atol=1e-12)
+            previous = qd_dot
+        gen.reset(gen.qd)
