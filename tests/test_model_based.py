@@ -153,3 +153,19 @@ def test_gain_sections_default_and_accept_their_values():
     sc = load_scenario("sinusoid", ["controller.slotine_li.gamma_a=3", "controller.computed_torque.payload_scale=0.8"])
     assert sc.controller.l1_config().slotine_li.gamma_a == 3.0
     assert sc.controller.l1_config().computed_torque.payload_scale == 0.8
+
+
+def test_live_switch_to_a_model_based_type_sets_its_servo_and_keeps_running():
+    """A live run switched to computed-torque closes no servo (g = 0), to slotine-li g = −K_D, back
+    to l1 g = A_m; each keeps the arm bounded on the sinusoid (the dashboard's controller choice)."""
+    from app.sim import make_simulation
+    sim = make_simulation(load_scenario("sinusoid"))
+    for kind, gain in (("computed-torque", 0.0), ("slotine-li", -5.0), ("l1", -5.0)):
+        sim.set_controller_type(kind)
+        assert sim.engine.kind == kind and sim.engine.servo.tolist() == [gain]
+        for _ in range(1000):
+            sim.step()
+        assert sim.status == "ok" and np.abs(sim.last.q - sim.last.qd).max() < 0.5
+    sim.set_controller_type("slotine-li")
+    sim.set_controller_config(sim.config.replace(slotine_li=SlotineLiGains(k_d=8.0)))
+    assert sim.engine.servo.tolist() == [-8.0]
