@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+import numpy as np
+
 from app.analysis.compare import compare
 from app.analysis.experiments import find_critical_delay
 from app.config import load_scenario
@@ -17,6 +19,17 @@ from .report_tracking import CRITICAL_DELAY_HORIZONS_S
 COMPARED = (("sinusoid", "sinusoid"), ("delay", "180 ms delay"), ("velocity-noise", "velocity noise"),
             ("base-motion", "base motion"))
 MAX_DELAY_S = 0.5  # [s] the critical-delay search's upper end
+SETTLED_S = 2.0  # [s] torque figures "after the start" are taken from here on
+
+
+def _late(result) -> dict | None:
+    """max |u_T| and the RMS of du_T/dt (max over joints) from ``SETTLED_S`` on; None if it diverged."""
+    if result.status != "ok":
+        return None
+    keep = result.t >= SETTLED_S
+    u = result.u_total[keep]
+    rate = np.sqrt(np.mean((np.diff(u, axis=0) / result.scenario.sim.dt) ** 2, axis=0))
+    return {"peak": float(np.abs(u).max()), "rate": float(rate.max())}
 
 
 def _rms(row: dict) -> str:
@@ -45,6 +58,7 @@ def _reading(table: dict, crit: dict) -> list[str]:
     best_model = min(model, key=ok.get) if model else None
     diverged = {k: r["diverged_at"] for k, r in sin.items() if r["status"] != "ok"}
     margins = {k: c.bounded_max for k, c in crit.items() if not math.isnan(c.bounded_max)}
+    late, late_l1 = table.get(("late", "slotine-li")), table.get(("late", "l1"))
     acting = [k for k in CONTROLLER_TYPES if k != "pd"]
     survivors = [k for k in acting if table[("delay", k)]["status"] == "ok"]
     others = {k: margins[k] for k in acting if k != "l1" and k in margins}
@@ -63,11 +77,15 @@ def _reading(table: dict, crit: dict) -> list[str]:
         " Its A_m acts on accelerations (a torque M̂ A_m r), a soft servo on this light arm, so a wrong"
         " model shows at once; L1, Slotine–Li and the model-free laws have no model to be wrong.",
         "- **Torque smoothness** (RMS du_T/dt on the sinusoid): "
-        + ", ".join(f"{k} {rate[k]:.2f}" for k in sorted(rate, key=rate.get)) + " N m/s.",
+        + ", ".join(f"{k} {rate[k]:.2f}" for k in sorted(rate, key=rate.get)) + " N m/s."
+        + (f" Slotine–Li's peak and rate are its first seconds of learning from â = 0: after {SETTLED_S:g} s"
+           f" its max |u_T| is {late['peak']:.2f} N m and its RMS du_T/dt {late['rate']:.2f} N m/s"
+           f" (L1: {late_l1['peak']:.2f} and {late_l1['rate']:.2f})." if late and late_l1 else ""),
         "- **Delay margin** (each law's own computed part u delayed and the g r servo applied at once, as for"
         f" L1 in the paper; {CRITICAL_DELAY_HORIZONS_S[-1]:g} s horizon): "
         + ", ".join(f"{k} {_ms(c, ' ms')}" for k, c in crit.items()) + ". "
-        + (f"Of the laws that act (pd's u = 0 delays nothing), {', '.join(survivors)} survive(s) the 180 ms delay"
+        + (f"Of the laws that act (pd's u = 0 delays nothing), {' and '.join(survivors)}"
+           f" {'survives' if len(survivors) == 1 else 'survive'} the 180 ms delay"
            if survivors else "No law that acts survives the 180 ms delay")
         + (f"; L1's margin is ×{margins['l1'] / max(others.values()):.1f} the next widest ({max(others, key=others.get)})."
            if "l1" in margins and others else ".")
@@ -81,7 +99,7 @@ def _reading(table: dict, crit: dict) -> list[str]:
         + (f" and the reference system track ×{l1 / ok['l1-pc']:.1f} better than the gradient law at the price of"
            f" the margin ({_ms(crit['l1-pc'], ' ms')} and {_ms(crit['reference-system'], ' ms')})"
            if "l1-pc" in ok and "reference-system" in ok else "")
-        + ": the gradient law's slower estimate is what leaves room for the delay.",
+        + ": both act like a much larger Γ, and L1's margin shrinks as Γ grows (the delay margin over Γ study).",
     ]
     return lines
 
@@ -91,8 +109,11 @@ def comparison_section(progress: Callable[[str], None] = lambda m: None) -> list
     table: dict = {}
     for name, label in COMPARED:
         progress(f"compare: {label}, {len(CONTROLLER_TYPES)} controllers")
-        for row in compare(name, [], CONTROLLER_TYPES)[0]:
+        compared, results = compare(name, [], CONTROLLER_TYPES)
+        for row, result in zip(compared, results):
             table[(name, row["controller"])] = row
+            if name == "sinusoid":
+                table[("late", row["controller"])] = _late(result)
     wrong = compare("sinusoid", ["controller.computed_torque.payload_scale=1.2"], ("computed-torque",))[0][0]
     exact = table[("sinusoid", "computed-torque")]
     table[("sinusoid", "computed-torque-20")] = {
