@@ -21,6 +21,7 @@ from controllers import ControlInput, L1Config, L1Controller
 from robots import Plant, load_robot
 
 from .bench_batch import batched_bench, format_batched
+from .bench_controllers import controllers_bench, format_controllers
 from .bench_sweep import format_sweep, sweep_bench
 from .paper_numbers import PAPER
 
@@ -122,7 +123,7 @@ def run_bench(quick: bool = False) -> dict:
         acc.append(accuracy("switching"))
     return {"machine": {"python": platform.python_version(), "processor": platform.machine()},
             "speed": speed, "components": _component_times(), "accuracy": acc, "batched": batched_bench(quick),
-            "sweep": sweep_bench(quick),
+            "controllers": controllers_bench(quick), "sweep": sweep_bench(quick),
             "accuracy_target": ACCURACY_TARGET}
 
 
@@ -147,5 +148,6 @@ def format_bench(b: dict) -> str:
         for k, p in a["paper"].items():
             lines.append(f"    {k:22s} {p['ours']:.6g} (paper {p['paper']:g})")
     lines.append(format_batched(b["batched"]))
+    lines.append(format_controllers(b["controllers"]))
     lines.append(format_sweep(b["sweep"]))
     return "\n".join(lines)
