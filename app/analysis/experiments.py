@@ -6,7 +6,7 @@ from app.config import Scenario, load_scenario
 from app.sim import RunResult, run_scenario
 
 from .critical_search import bracket_search, with_delay
-from .metrics import CriticalDelay
+from .metrics import CriticalDelay, critical_delay
 
 __all__ = ["find_critical_delay", "run_named", "with_delay"]
 
@@ -20,5 +20,13 @@ def find_critical_delay(scenario: Scenario, horizon: float | None = None, resolu
                         high: float = 0.5) -> CriticalDelay:
     """The largest bounded ``delay.seconds`` to ``resolution``: 16 delays per batch and round
     (``critical_search``); bounded = the run ends with status ok (no divergence). The bisection of
-    ``metrics.critical_delay`` gives the same bracket (tests/test_critical_search.py)."""
+    ``metrics.critical_delay`` gives the same bracket (tests/test_critical_search.py).
+
+    Command following (drag, switching) stays single-run (docs/architecture.md): there the
+    bisection runs one ``Simulation`` per delay, on the same grid (multiples of the resolution,
+    never finer than dt), which takes far fewer runs than 16 per round."""
+    if scenario.reference.type == "switching-task":
+        res = max(resolution, scenario.sim.dt)
+        return critical_delay(lambda d: run_scenario(with_delay(scenario, d, horizon)).status == "ok",
+                              0.0, high, res)
     return bracket_search(scenario, horizon, resolution, high).found

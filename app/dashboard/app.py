@@ -14,6 +14,8 @@ from .address import check_bindable
 from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
 from .loop import SimulationLoop
+from .margin import MarginService
+from .margin_label import MarginView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
 from .params import Settings, flag
@@ -66,6 +68,7 @@ class _View:
 
     def settings_applied(self, settings) -> None:
         self.app.panel.settings_applied(settings)
+        self.app.margin.request(settings)
 
     def attached_applied(self, attached: bool) -> None:
         self.app.panel.set_attached(attached)
@@ -78,7 +81,7 @@ class _View:
 
 class DashboardApp:
     def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
-                 test_mode: bool = False, allowed_origins: tuple[str, ...] = ()):
+                 test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None):
         self.settings = settings or Settings()
         strict_gui.install()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
@@ -104,6 +107,8 @@ class DashboardApp:
         self.plots_panel.set_width(PLOTS_WIDTH_PX)
         self.plots = PlotsView(self.server, self.plots_tab)
         self.scene = SceneView(self.server, self.inbox)
+        self.margin_view = MarginView(self.panel.margin_label, self.panel.delay)
+        self.margin = MarginService(self.margin_view.show, margin_job)  # margin_job: Settings -> MarginJob
         self.loop = SimulationLoop(self.settings, self.inbox, _View(self))
         self._wire()
 
@@ -169,9 +174,11 @@ class DashboardApp:
 
     def start(self) -> "DashboardApp":
         gc.freeze()  # the robots and meshes loaded so far are never garbage: keep full collections short
+        self.margin.start().request(self.settings)
         self.loop.start()
         return self
 
     def stop(self) -> None:
+        self.margin.stop()
         self.loop.stop()
         self.server.stop()

@@ -69,7 +69,10 @@ class Panel:
             self._add("regressor", gui.add_dropdown("Regressor", options=list(CHOICES["regressor"]),
                                                     initial_value=settings.regressor), settings.regressor)
         with gui.add_folder("Disturbances"):
-            self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
+            self.delay = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
+            # the live delay margin (margin_label.MarginView writes it) and the --margin-map folder
+            self.margin_label = gui.add_markdown("delay margin: not computed yet")
+            self.margin_map = gui.add_folder("Margin map", visible=False)
             self._add("applies_to", gui.add_dropdown("Delay acts on", options=list(CHOICES["applies_to"]),
                                                      initial_value=settings.applies_to), settings.applies_to)
             self._slider("Velocity noise [rad/s]", "noise", settings.noise)

@@ -1,0 +1,75 @@
+"""What one delay-margin computation stands for: the panel's settings that change it, and its search.
+
+The margin is the critical delay of the scenario the panel stands for (``scenario_for``) over a
+finite horizon, whatever the delay slider says. ``margin_key`` names the settings it depends on:
+everything ``scenario_for`` reads except the delay itself (speed and the plot window are not in
+the scenario at all); a result is shown only while the current settings have its key.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from app.analysis.critical_search import with_delay
+from app.config import Scenario
+from app.errors import AppError
+
+from .live_scenario import scenario_for
+from .params import RANGES, Settings
+
+#: the settings every mode's margin depends on
+MARGIN_FIELDS = ("robot", "mode", "controller_type", "log10_gamma", "omega_c", "regressor", "noise", "base_motion",
+                 "applies_to")
+#: and those a mode's scenario also reads (the step's target; the switching thresholds)
+MODE_FIELDS = {"step": ("alpha",), "drag": ("f_cr", "v_cr", "paper_rule"), "switching": ("f_cr", "v_cr", "paper_rule")}
+#: [s] the run length searched: tracking runs go 16 delays to a batch (30 s take ~13 s of one core);
+#: command following is one run per delay (bisection), so its horizon is shorter (20 s take ~20 s)
+HORIZON_S = {"tracking": 30.0, "command following": 20.0}
+RESOLUTION_S = 0.001  # [s] as `l1arm critical-delay`'s default
+HIGH_S = RANGES["delay_ms"].high / 1000.0  # [s] the search's upper end: the delay slider's
+
+
+def margin_key(settings: Settings) -> tuple:
+    """The values of the settings the margin depends on, in ``MARGIN_FIELDS`` + ``MODE_FIELDS`` order."""
+    names = MARGIN_FIELDS + MODE_FIELDS.get(settings.mode, ())
+    return tuple((name, getattr(settings, name)) for name in names)
+
+
+def task_kind(mode: str) -> str:
+    return "command following" if mode in ("drag", "switching") else "tracking"
+
+
+@dataclass(frozen=True)
+class MarginJob:
+    """One search: the settings it was asked for, its horizon [s], resolution [s] and upper end [s]."""
+
+    settings: Settings
+    horizon_s: float
+    resolution_s: float = RESOLUTION_S
+    high_s: float = HIGH_S
+
+    def __post_init__(self):
+        for name in ("horizon_s", "resolution_s", "high_s"):
+            x = getattr(self, name)
+            if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
+                raise AppError(f"margin {name}: expected a finite number > 0, got {x!r}")
+        if not self.resolution_s < self.high_s <= self.horizon_s:
+            raise AppError(f"margin search: expected resolution < high <= horizon, got {self.resolution_s!r}, "
+                           f"{self.high_s!r}, {self.horizon_s!r} s")
+
+    @classmethod
+    def for_settings(cls, settings: Settings, horizon_s: float | None = None, resolution_s: float = RESOLUTION_S,
+                     high_s: float = HIGH_S) -> "MarginJob":
+        """The job of a panel state (horizon: ``HORIZON_S`` of its task kind unless given)."""
+        horizon = HORIZON_S[task_kind(settings.mode)] if horizon_s is None else horizon_s
+        return cls(settings, float(horizon), float(resolution_s), float(high_s))
+
+    @property
+    def key(self) -> tuple:
+        """Equal keys, equal margins: the settings that matter and the search's numbers."""
+        return margin_key(self.settings) + (("search", self.horizon_s, self.resolution_s, self.high_s),)
+
+    def scenario(self) -> Scenario:
+        """The scenario searched: the panel's (``scenario_for``), no delay, ``horizon_s`` long."""
+        return with_delay(scenario_for(self.settings), 0.0, self.horizon_s)

@@ -1,0 +1,100 @@
+"""The delay margin under the delay slider: its text and the slider's marks (pure), and the view
+that writes them to the widgets.
+
+The text always names the settings its number was computed for, and the horizon and task of
+the search, so a number is never read as another setting's.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from viser._messages import GuiSliderMark  # viser 1.1.1 has no public setter for a slider's marks
+
+from .margin import MarginState
+from .margin_job import MarginJob
+from .params import RANGES, Settings
+
+MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task without the drag: the wrist held where it attaches",
+                "switching": "the scripted switching run"}
+
+
+def gamma_text(gamma: float) -> str:
+    """1e5, 3.16e5: Γ as the paper writes it."""
+    mantissa, exponent = f"{gamma:.2e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def settings_text(job: MarginJob) -> str:
+    """The settings and search a margin is for: "Γ = 1e5, ωc = 12, l1, sinusoid, 30 s horizon"."""
+    s: Settings = job.settings
+    parts = [f"Γ = {gamma_text(s.gamma)}", f"ωc = {s.omega_c:g}", s.controller_type,
+             f"step α = {s.alpha:g} rad" if s.mode == "step" else MODE_PHRASES[s.mode]]
+    if s.robot != "paper-arm":
+        parts.append(s.robot)
+    if s.regressor != Settings.regressor:
+        parts.append(f"regressor {s.regressor}")
+    if s.noise:
+        parts.append(f"noise {s.noise:g} rad/s")
+    if s.base_motion:
+        parts.append("base motion")
+    parts.append(f"delay on the {s.applies_to} part" if s.applies_to != "adaptive" else "")
+    parts.append(f"{job.horizon_s:g} s horizon")
+    return ", ".join(p for p in parts if p)
+
+
+def age_text(seconds: float) -> str:
+    if seconds < 1.0:
+        return "just now"
+    if seconds < 120.0:
+        return f"{int(seconds)} s ago"
+    return f"{int(seconds // 60)} min ago"
+
+
+def margin_text(state: MarginState, now: float) -> str:
+    """The label (markdown) for ``state`` at ``now`` (time.monotonic())."""
+    if state.status == "idle":
+        return "delay margin: not computed yet"
+    about = settings_text(state.job)
+    if state.status == "computing":
+        return f"delay margin: computing… ({about})"
+    if state.status == "failed":
+        return f"margin: failed ({state.reason}) — for {about}"
+    age = age_text(now - state.finished_at)
+    top_ms = state.job.high_s * 1e3
+    if math.isnan(state.bounded_max_s):
+        return f"delay margin: none, unbounded even without delay ({about}; computed {age})"
+    if math.isinf(state.unbounded_min_s):
+        return f"delay margin > {top_ms:.0f} ms: bounded at every delay tried ({about}; computed {age})"
+    return (f"delay margin ≈ {state.bounded_max_s * 1e3:.0f} ms ({about}; computed {age}); "
+            f"delays past it diverge within the horizon")
+
+
+def margin_marks(state: MarginState) -> tuple[tuple[float, str], ...]:
+    """The delay slider's marks [ms]: its ends, and the margin labelled "margin" once known."""
+    r = RANGES["delay_ms"]
+    marks = [(r.low, f"{r.low:g}"), (r.high, f"{r.high:g}")]
+    if state.status == "done" and math.isfinite(state.bounded_max_s) and math.isfinite(state.unbounded_min_s):
+        marks.insert(1, (round(state.bounded_max_s * 1e3), "margin"))
+    return tuple(marks)
+
+
+class MarginView:
+    """Writes a state to the margin label and the delay slider's marks (only what changed)."""
+
+    def __init__(self, label_handle, slider_handle, clock=time.monotonic):
+        self.label = label_handle
+        self.slider = slider_handle
+        self._clock = clock
+        self.shown: MarginState = MarginState()
+
+    def show(self, state: MarginState) -> None:
+        self.shown = state
+        text = margin_text(state, self._clock())
+        if self.label.content != text:
+            self.label.content = text
+        marks = tuple(GuiSliderMark(value=float(v), label=lab) for v, lab in margin_marks(state))
+        self.slider._marks = marks  # viser skips an unchanged value
+

@@ -1,0 +1,31 @@
+"""The margin worker: the body of the low-priority child process that runs one critical-delay search.
+
+It runs in a "spawn" process (a fresh interpreter: nothing of the server's threads or sockets),
+lowers its own priority first (``os.nice``) so the live simulation keeps its core, and sends one
+message back: ("ok", bounded_max, unbounded_min, runs) or ("failed", reason). It imports no viser.
+"""
+
+from __future__ import annotations
+
+import os
+
+from app.analysis.experiments import find_critical_delay
+
+NICE = 10  # added to the child's niceness (lower priority)
+
+
+def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
+    """The dashboard's search: the one `l1arm critical-delay` runs."""
+    return find_critical_delay(scenario, horizon=horizon_s, resolution=resolution_s, high=high_s)
+
+
+def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, search_fn=search) -> None:
+    """The child's entry point: search, send the outcome, close. A raised error is sent as a reason."""
+    try:
+        os.nice(NICE)
+        found = search_fn(scenario, horizon_s, resolution_s, high_s)
+        message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
+    except Exception as exc:  # noqa: BLE001 - sent to the dashboard, which says "margin: failed (...)"
+        message = ("failed", f"{type(exc).__name__}: {exc}".splitlines()[0][:200])
+    conn.send(message)
+    conn.close()
