@@ -107,6 +107,12 @@ class MarginService:
             self._reap(block=True)
 
     @property
+    def current_job(self) -> MarginJob | None:
+        """The job of the settings in force (the only one whose outcome is shown)."""
+        with self._lock:
+            return self._current
+
+    @property
     def running_process(self):
         """The worker process of the search running now, or None."""
         with self._lock:

@@ -1,0 +1,199 @@
+"""The live delay margin: the service's number is the CLI's, a setting change cancels and never shows a stale value,
+a crashed worker is a message, and the label through a real server."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import pytest
+
+from app.analysis.critical_search import with_delay
+from app.cli import main as cli_main
+from app.dashboard.live_scenario import scenario_for
+from app.dashboard.margin import MarginService
+from app.dashboard.margin_job import MarginJob, margin_key
+from app.dashboard.margin_label import gamma_text, margin_text, settings_text
+from app.dashboard.params import CHOICES, MODES, RANGES, Settings
+from tests import margin_stubs
+from tests.viser_client import ViserTestClient, free_port, wait_for
+
+#: cheap searches through the dashboard's own code path: 3 s horizon, coarse resolution
+CHEAP = {"sinusoid": dict(horizon_s=3.0, resolution_s=0.005, high_s=0.4),
+         "drag": dict(horizon_s=3.0, resolution_s=0.01, high_s=0.4)}
+
+
+def cheap_job(settings: Settings) -> MarginJob:
+    return MarginJob.for_settings(settings, **CHEAP.get(settings.mode, CHEAP["sinusoid"]))
+
+
+class Recorder:
+    """on_change: every state shown, with the job current in the service when it was shown."""
+
+    def __init__(self):
+        self.service = None
+        self.shown = []
+
+    def __call__(self, state):
+        current = self.service.current_job  # on_change runs under the service's lock
+        self.shown.append((state, None if current is None else current.key))
+
+
+def _service(job_for=cheap_job, search_fn=None, debounce_s=0.5):
+    rec = Recorder()
+    kwargs = {} if search_fn is None else {"search_fn": search_fn}
+    rec.service = MarginService(rec, job_for, debounce_s=debounce_s, **kwargs).start()
+    return rec.service, rec
+
+
+def _other(settings: Settings, name: str):
+    """Another valid value of one setting."""
+    v = getattr(settings, name)
+    if name in RANGES:
+        r = RANGES[name]
+        return r.high if v != r.high else r.low
+    if isinstance(v, bool):
+        return not v
+    choices = ("paper-arm", "ur5") if name == "robot" else CHOICES[name] if name in CHOICES else None
+    return next(c for c in choices if c != v)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_the_margin_key_is_exactly_what_the_searched_scenario_reads(mode):
+    """Changing one setting changes the margin's key iff it changes the scenario searched (delay zeroed):
+    the delay, speed and plot window never restart a search; every setting that changes the margin does."""
+    base = Settings(mode=mode)
+    searched = lambda s: with_delay(scenario_for(s), 0.0, 3.0)  # noqa: E731
+    for f in dataclasses.fields(Settings):
+        if f.name == "mode":
+            continue
+        changed = base.with_(**{f.name: _other(base, f.name)})
+        assert (margin_key(changed) != margin_key(base)) == (searched(changed) != searched(base)), f.name
+    for name in ("delay_ms", "speed"):
+        assert margin_key(base.with_(**{name: _other(base, name)})) == margin_key(base)
+
+
+@pytest.mark.parametrize("mode", ["sinusoid", "drag"])
+def test_service_margin_equals_l1arm_critical_delay(mode, capsys):
+    """The margin the service shows for a panel state is what `l1arm critical-delay MODE --horizon H --json` prints
+    for the same scenario and search (bracket search for the sinusoid, bisection of single runs for the drag task)."""
+    settings = Settings(mode=mode, log10_gamma=5.0, omega_c=12.0)
+    service, rec = _service(debounce_s=0.0)
+    try:
+        service.request(settings)
+        assert wait_for(lambda: service.state.status in ("done", "failed"), timeout=60)
+    finally:
+        service.stop()
+    state = service.state
+    assert state.status == "done", state.reason
+    c = CHEAP[mode]
+    assert cli_main(["critical-delay", mode, "--set", "controller.gamma=1e5", "--set", "controller.omega_c=12",
+                     "--horizon", str(c["horizon_s"]), "--resolution", str(c["resolution_s"]),
+                     "--max", str(c["high_s"]), "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    assert cli["unbounded_min"] is not None  # a real boundary inside the bracket, not "bounded everywhere"
+    assert (state.bounded_max_s, state.unbounded_min_s) == pytest.approx((cli["bounded_max"], cli["unbounded_min"]),
+                                                                         abs=1e-12)
+    assert f"≈ {cli['bounded_max'] * 1e3:.0f} ms" in margin_text(state, state.finished_at)
+
+
+def test_a_setting_change_cancels_the_running_search_and_no_stale_value_is_shown():
+    """Γ changed while a search runs: that worker process is terminated, the label says "computing…" for the new Γ at
+    once, and every number ever shown was for the settings in force when it was shown (its label names them)."""
+    slow = lambda s: MarginJob.for_settings(s, horizon_s=30.0) if s.log10_gamma == 5.0 else cheap_job(s)  # noqa: E731
+    a, b = Settings(mode="sinusoid"), Settings(mode="sinusoid", log10_gamma=6.0)
+    service, rec = _service(job_for=slow, debounce_s=0.2)
+    try:
+        service.request(a)
+        assert wait_for(lambda: service.running_process is not None, timeout=10)
+        first = service.running_process
+        service.request(b)
+        assert service.state.status == "computing" and service.state.job.settings == b
+        assert "computing… (Γ = 1e6" in margin_text(service.state, 0.0)
+        assert wait_for(lambda: not first.is_alive(), timeout=5) and first.exitcode != 0
+        assert wait_for(lambda: service.state.status == "done", timeout=60)
+    finally:
+        service.stop()
+    assert service.cancelled == 1 and service.started == 2
+    assert service.state.job.settings == b and "Γ = 1e6" in margin_text(service.state, 0.0)
+    for state, current in rec.shown:
+        if state.status != "idle":
+            assert state.job.key == current  # never a state of settings no longer in force
+    assert [s.job.settings.log10_gamma for s, _ in rec.shown if s.status == "done"] == [6.0] * sum(
+        1 for s, _ in rec.shown if s.status == "done")
+
+
+def test_a_burst_of_changes_starts_one_search():
+    """Ten Γ values in a row within the debounce start one search (for the last), not ten."""
+    service, rec = _service(search_fn=margin_stubs.never_ends, debounce_s=0.5)
+    try:
+        for k in range(10):
+            service.request(Settings(mode="sinusoid", log10_gamma=3.0 + 0.1 * k))
+        assert wait_for(lambda: service.running_process is not None, timeout=10)
+        assert service.started == 1 and service.state.job.settings.log10_gamma == pytest.approx(3.9)
+        process = service.running_process
+    finally:
+        service.stop()
+    assert not process.is_alive()  # stop() ends the worker too
+
+
+@pytest.mark.parametrize("stub,reason", [(margin_stubs.raises, "RuntimeError: boom: the search broke"),
+                                         (margin_stubs.dies, "the worker exited with code 3 before answering")])
+def test_a_crashed_worker_shows_failed_with_its_reason(stub, reason):
+    """A search that raises, or a worker that dies, is "margin: failed (reason)"; the service takes the next request."""
+    service, rec = _service(search_fn=stub, debounce_s=0.0)
+    try:
+        service.request(Settings(mode="sinusoid"))
+        assert wait_for(lambda: service.state.status == "failed", timeout=30)
+        assert margin_text(service.state, 0.0).startswith(f"margin: failed ({reason})")
+        service.request(Settings(mode="sinusoid", omega_c=8.0))
+        assert service.state.status == "computing"
+    finally:
+        service.stop()
+
+
+def test_label_names_the_settings_and_the_task():
+    """The label says Γ as 1e5, ωc, the controller, the task (drag: without the drag) and the horizon."""
+    job = MarginJob.for_settings(Settings(mode="drag", robot="ur5", noise=0.05, applies_to="total"))
+    text = settings_text(job)
+    assert text == ("Γ = 1e5, ωc = 12, l1, drag task without the drag: the wrist held where it attaches, ur5, "
+                    "noise 0.05 rad/s, delay on the total part, 20 s horizon")
+    assert gamma_text(10 ** 5.5) == "3.16e5" and gamma_text(100.0) == "1e2"
+    assert not math.isnan(job.horizon_s)
+
+
+@pytest.fixture
+def cheap_dash():
+    """A dashboard like the `dash` fixture (127.0.0.1, a free port, light rendering) whose margin searches are cheap."""
+    from app.dashboard.app import DashboardApp
+
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
+    yield app
+    app.stop()
+
+
+def test_margin_label_through_the_server(cheap_dash):
+    """After load the browser's margin label shows a number for the settings in force (Γ = 1e5, drag task); after Γ is
+    set to 1e6 it shows "computing… (Γ = 1e6" and then a number for Γ = 1e6; the delay slider gets a "margin" mark."""
+    c = ViserTestClient(cheap_dash.port)
+    try:
+        uuid = cheap_dash.panel.margin_label._impl.uuid
+        number = lambda g: lambda m: m.get("uuid") == uuid and any(  # noqa: E731
+            t.startswith("delay margin ≈") and f"(Γ = {g}," in t and "drag task" in t for t in _label_texts_of(m))
+        c.until(number("1e5"), timeout=60)
+        c.set_gui("log10 Γ", 6.0)
+        c.until(lambda m: m.get("uuid") == uuid and any("computing… (Γ = 1e6," in t for t in _label_texts_of(m)),
+                timeout=10)
+        c.until(number("1e6"), timeout=60)
+        slider = cheap_dash.panel.delay._impl.uuid
+        marks = [m["updates"]["_marks"] for m in c.messages
+                 if m.get("uuid") == slider and "_marks" in (m.get("updates") or {})]
+        assert marks and any(mk["label"] == "margin" for mk in marks[-1])
+    finally:
+        c.close()
+
+
+def _label_texts_of(m: dict) -> list[str]:
+    props = m.get("props") or m.get("updates") or {}
+    return [props["_markdown"]] if "_markdown" in props else []
