@@ -9,6 +9,7 @@
     l1arm reproduce [--out DIR]
     l1arm bench [--json] [--quick]
     l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT] [--allow-origin ORIGIN ...]
+                    [--margin-map DIR]
 
 Bad input (unknown scenario, robot or key, a value that is not a number or out of range) is a
 one-line error on stderr and exit status 2.
@@ -107,6 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     dash.add_argument("--test-mode", action="store_true", help="light rendering (no environment map, no shadows)")
     dash.add_argument("--allow-origin", action="append", default=[], metavar="ORIGIN",
                       help="also accept browsers from this origin (a proxy in front of the dashboard); repeatable")
+    dash.add_argument("--margin-map", metavar="DIR",
+                      help="show the critical delay over (Γ, ωc) from this `l1arm sweep margin-map --out DIR` folder")
     return p
 
 
@@ -232,7 +235,7 @@ def cmd_dashboard(args) -> int:
     from .dashboard.server import serve
 
     return serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port, test_mode=args.test_mode,
-                 allowed_origins=tuple(args.allow_origin))
+                 allowed_origins=tuple(args.allow_origin), margin_map=args.margin_map)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -6,6 +6,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
+from pathlib import Path
 
 import pytest
 
@@ -15,6 +17,7 @@ from app.dashboard.live_scenario import scenario_for
 from app.dashboard.margin import MarginService
 from app.dashboard.margin_job import MarginJob, margin_key
 from app.dashboard.margin_label import gamma_text, margin_text, settings_text
+from app.dashboard.margin_map import load_margin_map, marker_fraction
 from app.dashboard.params import CHOICES, MODES, RANGES, Settings
 from tests import margin_stubs
 from tests.viser_client import ViserTestClient, free_port, wait_for
@@ -197,3 +200,80 @@ def test_margin_label_through_the_server(cheap_dash):
 def _label_texts_of(m: dict) -> list[str]:
     props = m.get("props") or m.get("updates") or {}
     return [props["_markdown"]] if "_markdown" in props else []
+
+
+# -- --margin-map ------------------------------------------------------------------------------------------------------
+STUDIES = Path(__file__).resolve().parent.parent / "reproduce" / "studies"  # real `l1arm sweep --out` folders
+MARGIN_MAP = STUDIES / "margin-map"
+
+
+@pytest.mark.parametrize("folder,expected", [
+    ("missing", "expected the folder of `l1arm sweep margin-map --out DIR`, got no such folder"),
+    ("a-file", "expected the folder of `l1arm sweep margin-map --out DIR`, got a file"),
+    ("empty", "expected results.csv in it (what `l1arm sweep --out` writes), got no results"),
+    (STUDIES / "noise-monte-carlo", "expected the columns controller.gamma, controller.omega_c, critical_delay, "
+                                    "got no controller.gamma, controller.omega_c, critical_delay among"),
+    (STUDIES / "margin-vs-gamma", "got no controller.omega_c among"),
+])
+def test_a_bad_margin_map_folder_is_a_one_line_error(folder, expected, tmp_path, capsys):
+    """`l1arm dashboard --margin-map DIR` with a missing folder, a file, a folder without results, or a sweep's results
+    without the Γ / ωc / critical-delay columns exits 2 with one line naming the path and what was expected."""
+    if isinstance(folder, str):
+        (tmp_path / "empty").mkdir()
+        (tmp_path / "a-file").write_text("x")
+        folder = tmp_path / folder
+    assert cli_main(["dashboard", "--margin-map", str(folder), "--port", str(free_port())]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"l1arm: error: --margin-map '{folder}") and expected in err
+
+
+def test_the_map_is_the_sweeps_grid():
+    """The map read from results.csv holds every cell of results.jsonl (the other file the sweep wrote) at its
+    (log10 Γ, ωc), and the caption names the scenario and horizon of spec.yaml."""
+    m = load_margin_map(MARGIN_MAP)
+    rows = [json.loads(line) for line in (MARGIN_MAP / "results.jsonl").read_text().splitlines()]
+    assert m.delays_s.size == len(rows) == 36
+    for r in rows:
+        i, j = m.omega_cs.index(r["controller.omega_c"]), m.log10_gammas.index(round(math.log10(r["controller.gamma"]), 9))
+        assert m.delays_s[i, j] == r["critical_delay"]
+    assert m.caption.startswith("sinusoid, 20 s horizon")
+
+
+def test_marker_position_follows_gamma_and_omega_c():
+    """The marker's place on the axes grows with log10 Γ (x) and ωc (y), sits at a cell's centre for a grid point,
+    and stays on the edge for a point outside the map."""
+    m = load_margin_map(MARGIN_MAP)
+    xs = [marker_fraction(m, g, 12.0)[0] for g in (3.0, 4.2, 5.0, 6.0)]
+    assert xs == sorted(xs) and len(set(xs)) == 4
+    assert marker_fraction(m, 3.0, 6.0) == pytest.approx((0.3 / 3.6, 1.0 / 17))  # cells 3 ± 0.3 of 2.7..6.3, 6 ± 1 of 5..22
+    assert marker_fraction(m, 7.0, 40.0) == (1.0, 1.0) and not m.inside(7.0, 40.0)
+    assert m.nearest(5.0, 12.0) == m.delays_s[m.omega_cs.index(12.0), m.log10_gammas.index(4.8)]
+
+
+def test_the_map_marker_moves_when_gamma_changes_through_the_server():
+    """With --margin-map the panel shows the map (an <img> of it) and a ring at the current (Γ, ωc); a Γ set from a
+    browser moves the ring to that Γ's place and names its cell's delay."""
+    from app.dashboard.app import DashboardApp
+
+    m = load_margin_map(MARGIN_MAP)
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job,
+                       margin_map=m).start()
+    c = ViserTestClient(app.port)
+    try:
+        view = app.margin_map
+        assert app.panel.margin_map.visible and "data:image/png;base64," in view.html.content
+        assert view.shown == (5.0, 12.0) and "Γ = 1e5, ωc = 12: 222 ms in this cell" in view.html.content
+        before = _ring_left(view.html.content)
+        c.set_gui("log10 Γ", 6.0)
+        assert wait_for(lambda: view.shown == (6.0, 12.0), timeout=10)
+        after = _ring_left(view.html.content)
+        x0, _, w, _ = view.axes_box
+        assert after > before and after == pytest.approx(100 * (x0 + marker_fraction(m, 6.0, 12.0)[0] * w), abs=0.01)
+        assert "Γ = 1e6, ωc = 12: 134 ms in this cell" in view.html.content
+    finally:
+        c.close()
+        app.stop()
+
+
+def _ring_left(page: str) -> float:
+    return float(re.search(r"position:absolute;left:([0-9.]+)%", page).group(1))

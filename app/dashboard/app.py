@@ -16,6 +16,8 @@ from .inbox import Inbox
 from .loop import SimulationLoop
 from .margin import MarginService
 from .margin_label import MarginView
+from .margin_map import MarginMap
+from .margin_map_view import MarginMapView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
 from .params import Settings, flag
@@ -69,6 +71,8 @@ class _View:
     def settings_applied(self, settings) -> None:
         self.app.panel.settings_applied(settings)
         self.app.margin.request(settings)
+        if self.app.margin_map is not None:
+            self.app.margin_map.show(settings)
 
     def attached_applied(self, attached: bool) -> None:
         self.app.panel.set_attached(attached)
@@ -81,7 +85,8 @@ class _View:
 
 class DashboardApp:
     def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
-                 test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None):
+                 test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None,
+                 margin_map: MarginMap | None = None):
         self.settings = settings or Settings()
         strict_gui.install()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
@@ -109,6 +114,8 @@ class DashboardApp:
         self.scene = SceneView(self.server, self.inbox)
         self.margin_view = MarginView(self.panel.margin_label, self.panel.delay)
         self.margin = MarginService(self.margin_view.show, margin_job)  # margin_job: Settings -> MarginJob
+        self.margin_map = None if margin_map is None else MarginMapView(gui, self.panel.margin_map, margin_map,
+                                                                         self.settings)
         self.loop = SimulationLoop(self.settings, self.inbox, _View(self))
         self._wire()
 
@@ -180,5 +187,7 @@ class DashboardApp:
 
     def stop(self) -> None:
         self.margin.stop()
+        if self.margin_map is not None:
+            self.margin_map.stop()
         self.loop.stop()
         self.server.stop()

@@ -8,6 +8,7 @@ import time
 from app.errors import DashboardArgumentError, quoted
 from robots import robot_names
 
+from .margin_map import load_margin_map
 from .params import MODES, Settings
 
 
@@ -20,17 +21,19 @@ def settings_from_args(robot: str | None, scenario: str) -> Settings:
 
 
 def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: bool = False,
-          allowed_origins: tuple[str, ...] = ()) -> int:
+          allowed_origins: tuple[str, ...] = (), margin_map: str | None = None) -> int:
     if not 0 < port < 65536:
         raise DashboardArgumentError(f"--port: expected 1..65535, got {port}")
     for origin in allowed_origins:
         if not origin.startswith(("http://", "https://")):
             raise DashboardArgumentError(f"--allow-origin: expected http://HOST[:PORT] or https://..., got {quoted(origin)}")
     settings = settings_from_args(robot, scenario)
+    the_map = None if margin_map is None else load_margin_map(margin_map)  # before the server: a bad DIR is one line
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     from .app import DashboardApp
 
-    app = DashboardApp(settings, host=host, port=port, test_mode=test_mode, allowed_origins=allowed_origins).start()
+    app = DashboardApp(settings, host=host, port=port, test_mode=test_mode, allowed_origins=allowed_origins,
+                       margin_map=the_map).start()
     moved = "" if app.port == port else f" (port {port} was busy)"
     print(f"l1arm dashboard: serving {app.url}{moved} — Ctrl-C to stop", flush=True)
     try:
