@@ -1,5 +1,6 @@
 """The dashboard in a real browser: Debian chromium driven by playwright (never `playwright install`)."""
 
+import re
 import shutil
 import tempfile
 import time
@@ -10,6 +11,7 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.params import Settings
+from tests.test_dashboard_margin import cheap_job
 from tests.viser_client import free_port, wait_for
 
 CHROMIUM = "/usr/bin/chromium"
@@ -23,7 +25,8 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--disable-q
 @pytest.fixture(scope="module")
 def browser_page():
     sync_api = pytest.importorskip("playwright.sync_api")
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    # the margin's searches cheap (3 s horizon): the page gets its number in seconds (the real ones: README)
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
     with sync_api.sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path=CHROMIUM, headless=True,
                                                    viewport={"width": 1440, "height": 900}, args=ARGS)
@@ -155,3 +158,19 @@ def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
           f"max lag {max(lags) * 1000:.0f} ms")
     assert rate >= 0.98 and max(lags) < 1.0  # the shown state stays within a second of the clock
     assert not loop.behind
+
+
+def test_page_shows_the_delay_margin_at_1440x900(browser_page):
+    """At 1440×900 the panel shows, under the delay slider, the margin's number for the settings in force (named in the
+    label), wholly in view once scrolled to, and the delay slider carries a "margin" mark."""
+    app, page = browser_page
+    assert wait_for(lambda: app.margin.state.status == "done", timeout=60)
+    shown = f"delay margin ≈ {app.margin.state.bounded_max_s * 1e3:.0f} ms (Γ = 1e5, ωc = 12, l1, drag task"
+    label = page.get_by_text(re.compile(r"^delay margin ≈ [0-9]+ ms")).first
+    label.wait_for(timeout=15000)
+    assert label.inner_text().startswith(shown)
+    label.scroll_into_view_if_needed()
+    box = label.bounding_box()
+    assert box["y"] >= 0 and box["y"] + box["height"] <= 900 and box["x"] + box["width"] <= 1440, box
+    assert page.get_by_text("margin", exact=True).count() >= 1  # the mark under the delay slider
+    page.screenshot(path=str(ARTIFACTS / "dashboard_margin.png"))

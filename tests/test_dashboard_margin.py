@@ -13,6 +13,7 @@ import pytest
 
 from app.analysis.critical_search import with_delay
 from app.cli import main as cli_main
+from app.config import load_scenario
 from app.dashboard.live_scenario import scenario_for
 from app.dashboard.margin import MarginService
 from app.dashboard.margin_job import MarginJob, margin_key
@@ -77,11 +78,20 @@ def test_the_margin_key_is_exactly_what_the_searched_scenario_reads(mode):
         assert margin_key(base.with_(**{name: _other(base, name)})) == margin_key(base)
 
 
+#: the --set values that make `l1arm critical-delay MODE` search the dashboard's scenario (its switching rule)
+CLI_SETS = {"sinusoid": ["controller.gamma=1e5", "controller.omega_c=12"],
+            "drag": ["controller.gamma=1e5", "controller.omega_c=12", "switching.hysteresis=0.9",
+                     "switching.min_dwell=0.5"]}
+
+
 @pytest.mark.parametrize("mode", ["sinusoid", "drag"])
 def test_service_margin_equals_l1arm_critical_delay(mode, capsys):
     """The margin the service shows for a panel state is what `l1arm critical-delay MODE --horizon H --json` prints
     for the same scenario and search (bracket search for the sinusoid, bisection of single runs for the drag task)."""
     settings = Settings(mode=mode, log10_gamma=5.0, omega_c=12.0)
+    c = CHEAP[mode]
+    sets = [a for kv in CLI_SETS[mode] for a in ("--set", kv)]
+    assert cheap_job(settings).scenario() == with_delay(load_scenario(mode, CLI_SETS[mode]), 0.0, c["horizon_s"])
     service, rec = _service(debounce_s=0.0)
     try:
         service.request(settings)
@@ -90,10 +100,8 @@ def test_service_margin_equals_l1arm_critical_delay(mode, capsys):
         service.stop()
     state = service.state
     assert state.status == "done", state.reason
-    c = CHEAP[mode]
-    assert cli_main(["critical-delay", mode, "--set", "controller.gamma=1e5", "--set", "controller.omega_c=12",
-                     "--horizon", str(c["horizon_s"]), "--resolution", str(c["resolution_s"]),
-                     "--max", str(c["high_s"]), "--json"]) == 0
+    assert cli_main(["critical-delay", mode, *sets, "--horizon", str(c["horizon_s"]), "--resolution",
+                     str(c["resolution_s"]), "--max", str(c["high_s"]), "--json"]) == 0
     cli = json.loads(capsys.readouterr().out)
     assert cli["unbounded_min"] is not None  # a real boundary inside the bracket, not "bounded everywhere"
     assert (state.bounded_max_s, state.unbounded_min_s) == pytest.approx((cli["bounded_max"], cli["unbounded_min"]),
