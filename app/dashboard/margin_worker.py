@@ -8,6 +8,7 @@ message back: ("ok", bounded_max, unbounded_min, runs) or ("failed", reason). It
 from __future__ import annotations
 
 import os
+import signal
 
 from app.analysis.experiments import find_critical_delay
 
@@ -21,6 +22,7 @@ def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
 
 def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, search_fn=search) -> None:
     """The child's entry point: search, send the outcome, close. A raised error is sent as a reason."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
     try:
         os.nice(NICE)
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
