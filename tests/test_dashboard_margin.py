@@ -164,6 +164,18 @@ def test_a_crashed_worker_shows_failed_with_its_reason(stub, reason):
         service.stop()
 
 
+def test_settings_the_scenario_refuses_show_failed_for_them():
+    """A panel state whose scenario cannot be built (an unknown robot) is "margin: failed (reason)", no process runs."""
+    service, rec = _service(debounce_s=0.0)
+    try:
+        service.request(Settings(mode="sinusoid", robot="no-such-robot"))
+        assert wait_for(lambda: service.state.status == "failed", timeout=10)
+    finally:
+        service.stop()
+    assert service.started == 0 and "unknown robot 'no-such-robot'" in margin_text(service.state, 0.0)
+    assert margin_text(service.state, 0.0).startswith("margin: failed (")
+
+
 def test_label_names_the_settings_and_the_task():
     """The label says Γ as 1e5, ωc, the controller, the task (drag: without the drag) and the horizon."""
     job = MarginJob.for_settings(Settings(mode="drag", robot="ur5", noise=0.05, applies_to="total"))

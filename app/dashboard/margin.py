@@ -26,7 +26,7 @@ from typing import Callable
 from app.errors import AppError
 
 from .margin_job import MarginJob
-from .margin_worker import search, work
+from .margin_worker import first_line, search, work
 from .params import Settings
 
 log = logging.getLogger("l1arm.dashboard.margin")
@@ -148,29 +148,46 @@ class MarginService:
             self._wake.clear()
             try:
                 with self._lock:
-                    self._tick(time.monotonic())
+                    due = self._tick(time.monotonic())
+                if due is not None:
+                    self._start(due)
             except Exception as exc:  # noqa: BLE001 - the margin fails, the dashboard carries on
                 log.exception("margin service raised")
-                with self._lock:
+                with self._lock:  # the running job is always the current one: a change cancels it
                     if self._current is not None:
-                        reason = f"{type(exc).__name__}: {exc}".strip().splitlines()[0]
-                        self._show(MarginState("failed", self._current, reason=reason))
+                        self._show(MarginState("failed", self._current, reason=first_line(exc)))
                     self._due = math.inf
 
-    def _tick(self, now: float) -> None:
+    def _tick(self, now: float) -> MarginJob | None:
+        """Collect, refresh; the job whose debounce has passed, if no search runs."""
         self._reap(block=False)
-        if self._running is None and self._current is not None and now >= self._due:
-            self._due = math.inf
-            self._launch(self._current, now)
         if self._running is not None:
             self._collect(now)
         if now - self._last_call >= self.refresh_s:
             self._show(self.state)
+        if self._running is None and self._current is not None and now >= self._due:
+            self._due = math.inf
+            return self._current
+        return None
 
-    def _launch(self, job: MarginJob, now: float) -> None:
+    def _start(self, job: MarginJob) -> None:
+        """Build the job's scenario outside the lock (its YAML takes milliseconds: the simulation thread's
+        ``request`` must not wait on it), then launch it if it is still the one wanted."""
+        try:
+            scenario = job.scenario()
+        except Exception as exc:  # noqa: BLE001 - e.g. settings the scenario refuses: shown, not raised
+            with self._lock:
+                if self._current is job:
+                    self._show(MarginState("failed", job, reason=first_line(exc)))
+            return
+        with self._lock:
+            if self._current is job and self._running is None:
+                self._launch(job, scenario, time.monotonic())
+
+    def _launch(self, job: MarginJob, scenario, now: float) -> None:
         parent, child = self._ctx.Pipe(duplex=False)
         process = self._ctx.Process(target=work, name="l1arm-margin-worker", daemon=True,
-                                    args=(child, job.scenario(), job.horizon_s, job.resolution_s, job.high_s,
+                                    args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s,
                                           self._search_fn))
         process.start()
         child.close()

@@ -15,6 +15,11 @@ from app.analysis.experiments import find_critical_delay
 NICE = 10  # added to the child's niceness (lower priority)
 
 
+def first_line(exc: BaseException) -> str:
+    """An error as one line for the label: its type and the first line of its message, at most 200 characters."""
+    return (f"{type(exc).__name__}: {exc}".strip().splitlines() or ["error"])[0][:200]
+
+
 def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
     """The dashboard's search: the one `l1arm critical-delay` runs."""
     return find_critical_delay(scenario, horizon=horizon_s, resolution=resolution_s, high=high_s)
@@ -28,6 +33,6 @@ def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, s
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
         message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
     except Exception as exc:  # noqa: BLE001 - sent to the dashboard, which says "margin: failed (...)"
-        message = ("failed", f"{type(exc).__name__}: {exc}".splitlines()[0][:200])
+        message = ("failed", first_line(exc))
     conn.send(message)
     conn.close()
