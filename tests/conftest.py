@@ -22,11 +22,13 @@ def paper_arm():
 
 @pytest.fixture
 def dash():
-    """A dashboard served on 127.0.0.1 (a free port, light rendering), stopped after the test."""
+    """A dashboard served on 127.0.0.1 (a free port, light rendering, 3 s margin searches), stopped after the test."""
     from app.dashboard.app import DashboardApp  # viser only for the tests that use it
     from app.dashboard.params import Settings
+    from tests.margin_stubs import cheap_job
     from tests.viser_client import free_port
 
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
+    # the margin's real searches take ~20 s of the second core per dashboard: the shared machine is spared that
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
     yield app
     app.stop()

@@ -11,7 +11,7 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.params import Settings
-from tests.test_dashboard_margin import cheap_job
+from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 
 CHROMIUM = "/usr/bin/chromium"

@@ -21,16 +21,8 @@ from app.dashboard.margin_label import gamma_text, margin_text, settings_text
 from app.dashboard.margin_map import load_margin_map, marker_fraction
 from app.dashboard.params import CHOICES, MODES, RANGES, Settings
 from tests import margin_stubs
+from tests.margin_stubs import CHEAP, cheap_job
 from tests.viser_client import ViserTestClient, free_port, wait_for
-
-#: cheap searches through the dashboard's own code path: 3 s horizon, coarse resolution
-CHEAP = {"sinusoid": dict(horizon_s=3.0, resolution_s=0.005, high_s=0.4),
-         "drag": dict(horizon_s=3.0, resolution_s=0.01, high_s=0.4)}
-
-
-def cheap_job(settings: Settings) -> MarginJob:
-    return MarginJob.for_settings(settings, **CHEAP.get(settings.mode, CHEAP["sinusoid"]))
-
 
 class Recorder:
     """on_change: every state shown, with the job current in the service when it was shown."""
@@ -186,22 +178,12 @@ def test_label_names_the_settings_and_the_task():
     assert not math.isnan(job.horizon_s)
 
 
-@pytest.fixture
-def cheap_dash():
-    """A dashboard like the `dash` fixture (127.0.0.1, a free port, light rendering) whose margin searches are cheap."""
-    from app.dashboard.app import DashboardApp
-
-    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
-    yield app
-    app.stop()
-
-
-def test_margin_label_through_the_server(cheap_dash):
+def test_margin_label_through_the_server(dash):
     """After load the browser's margin label shows a number for the settings in force (Γ = 1e5, drag task); after Γ is
     set to 1e6 it shows "computing… (Γ = 1e6" and then a number for Γ = 1e6; the delay slider gets a "margin" mark."""
-    c = ViserTestClient(cheap_dash.port)
+    c = ViserTestClient(dash.port)
     try:
-        uuid = cheap_dash.panel.margin_label._impl.uuid
+        uuid = dash.panel.margin_label._impl.uuid
         number = lambda g: lambda m: m.get("uuid") == uuid and any(  # noqa: E731
             t.startswith("delay margin ≈") and f"(Γ = {g}," in t and "drag task" in t for t in _label_texts_of(m))
         c.until(number("1e5"), timeout=60)
@@ -209,7 +191,7 @@ def test_margin_label_through_the_server(cheap_dash):
         c.until(lambda m: m.get("uuid") == uuid and any("computing… (Γ = 1e6," in t for t in _label_texts_of(m)),
                 timeout=10)
         c.until(number("1e6"), timeout=60)
-        slider = cheap_dash.panel.delay._impl.uuid
+        slider = dash.panel.delay._impl.uuid
         marks = [m["updates"]["_marks"] for m in c.messages
                  if m.get("uuid") == slider and "_marks" in (m.get("updates") or {})]
         assert marks and any(mk["label"] == "margin" for mk in marks[-1])
