@@ -75,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", action="store_true", help="print one JSON object {scenario, controllers: [...]}")
     cmp.add_argument("--out", type=Path, help="write compare.csv and compare.png here")
 
-    cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (batched bracket search)")
+    cd = sub.add_parser("critical-delay", help="largest actuator delay that stays bounded (batched bracket search; "
+                                               "command following: bisection of single runs)")
     cd.add_argument("scenario")
     cd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     cd.add_argument("--horizon", type=_positive_float("--horizon"), help="[s] run length (default: the scenario's)")
