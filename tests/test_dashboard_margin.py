@@ -279,3 +279,55 @@ def test_the_map_marker_moves_when_gamma_changes_through_the_server():
 
 def _ring_left(page: str) -> float:
     return float(re.search(r"position:absolute;left:([0-9.]+)%", page).group(1))
+
+
+class _Html:
+    def __init__(self, content):
+        self.writes = 0
+        self._content = content
+
+    @property
+    def content(self):
+        return self._content
+
+    @content.setter
+    def content(self, text):
+        self.writes += 1
+        self._content = text
+
+
+class _Gui:
+    def add_html(self, content):
+        self.html = _Html(content)
+        return self.html
+
+
+class _Folder:
+    visible = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_a_burst_of_gamma_values_moves_the_marker_fewer_times_and_ends_on_the_last():
+    """Twenty Γ values in a burst update the map's page fewer than twenty times (rate-limited), and the ring ends at
+    the last Γ (the trailing update is never lost)."""
+    from app.dashboard.margin_map_view import MarginMapView
+
+    m = load_margin_map(MARGIN_MAP)
+    gui, folder = _Gui(), _Folder()
+    view = MarginMapView(gui, folder, m, Settings())
+    try:
+        assert folder.visible
+        for k in range(20):
+            view.show(Settings(log10_gamma=3.0 + 0.15 * k))
+        last = 3.0 + 0.15 * 19
+        assert wait_for(lambda: view.shown == (last, 12.0), timeout=5)
+        assert 1 <= gui.html.writes < 20
+        x0, _, w, _ = view.axes_box
+        assert _ring_left(gui.html.content) == pytest.approx(100 * (x0 + marker_fraction(m, last, 12.0)[0] * w), abs=0.01)
+    finally:
+        view.stop()
