@@ -127,17 +127,13 @@ class MarginService:
                 return
             self._current = job
             cached = self._cache.get(job.key)
-            if self._running is not None and self._running.job.key != job.key:
-                self._cancel()
+            self._cancel()  # the running search was for the old key (it always is the current job's)
             if cached is not None:
                 self._cache.move_to_end(job.key)
                 self._due = math.inf
                 self._show(MarginState(**{**cached.__dict__, "job": job}))
                 return
-            if self._running is None:
-                self._due = time.monotonic() + self.debounce_s
-            else:
-                self._due = math.inf  # the running search is this job's
+            self._due = time.monotonic() + self.debounce_s
             self._show(MarginState("computing", job))
         self._wake.set()
 
