@@ -235,10 +235,15 @@ def test_the_map_is_the_sweeps_grid():
     m = load_margin_map(MARGIN_MAP)
     rows = [json.loads(line) for line in (MARGIN_MAP / "results.jsonl").read_text().splitlines()]
     assert m.delays_s.size == len(rows) == 36
+    _assert_holds(m, rows)
+    assert m.caption.startswith("sinusoid, 20 s horizon")
+
+
+def _assert_holds(m, rows: list[dict]) -> None:
+    """Every result row's critical delay sits at its (log10 Γ, ωc) cell of the map."""
     for r in rows:
         i, j = m.omega_cs.index(r["controller.omega_c"]), m.log10_gammas.index(round(math.log10(r["controller.gamma"]), 9))
         assert m.delays_s[i, j] == r["critical_delay"]
-    assert m.caption.startswith("sinusoid, 20 s horizon")
 
 
 def test_marker_position_follows_gamma_and_omega_c():
@@ -331,3 +336,28 @@ def test_a_burst_of_gamma_values_moves_the_marker_fewer_times_and_ends_on_the_la
         assert _ring_left(gui.html.content) == pytest.approx(100 * (x0 + marker_fraction(m, last, 12.0)[0] * w), abs=0.01)
     finally:
         view.stop()
+
+
+TINY_SPEC = """name: tiny-margin-map
+scenario: sinusoid
+set: {duration: 2}
+grid:
+  controller.gamma: {logspace: [4, 5, 2]}
+  controller.omega_c: [8, 12]
+metrics: [status, critical_delay]
+critical_delay: {horizon: 2, resolution: 0.05, max: 0.4}
+"""
+
+
+def test_a_folder_the_sweep_writes_now_loads_as_its_grid(tmp_path, capsys):
+    """What today's `l1arm sweep ... --out DIR` writes (a 2 × 2 grid, 2 s horizon) loads as a map holding each row of
+    its results.jsonl at its (log10 Γ, ωc): the reader matches the writer, not only the copy in reproduce/."""
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(TINY_SPEC)
+    assert cli_main(["sweep", str(spec), "--workers", "1", "--out", str(tmp_path / "out")]) == 0
+    capsys.readouterr()
+    m = load_margin_map(tmp_path / "out")
+    rows = [json.loads(line) for line in (tmp_path / "out" / "results.jsonl").read_text().splitlines()]
+    assert m.log10_gammas == (4.0, 5.0) and m.omega_cs == (8.0, 12.0) and len(rows) == 4
+    _assert_holds(m, rows)
+    assert m.caption.startswith("sinusoid, 2 s horizon")
