@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import re
 from pathlib import Path
 
@@ -128,7 +129,8 @@ def test_a_setting_change_cancels_the_running_search_and_no_stale_value_is_shown
 
 
 def test_a_burst_of_changes_starts_one_search():
-    """Ten Γ values in a row within the debounce start one search (for the last), not ten."""
+    """Ten Γ values in a row within the debounce start one search (for the last), not ten, in a process at the
+    server's niceness + 10 from the moment it exists."""
     service, rec = _service(search_fn=margin_stubs.never_ends, debounce_s=0.5)
     try:
         for k in range(10):
@@ -136,6 +138,7 @@ def test_a_burst_of_changes_starts_one_search():
         assert wait_for(lambda: service.running_process is not None, timeout=10)
         assert service.started == 1 and service.state.job.settings.log10_gamma == pytest.approx(3.9)
         process = service.running_process
+        assert os.getpriority(os.PRIO_PROCESS, process.pid) == min(19, os.getpriority(os.PRIO_PROCESS, 0) + 10)
     finally:
         service.stop()
     assert not process.is_alive()  # stop() ends the worker too

@@ -26,7 +26,7 @@ from typing import Callable
 from app.errors import AppError
 
 from .margin_job import MarginJob
-from .margin_worker import first_line, search, work
+from .margin_worker import first_line, lower_priority, search, work, worker_niceness
 from .params import Settings
 
 log = logging.getLogger("l1arm.dashboard.margin")
@@ -182,10 +182,12 @@ class MarginService:
 
     def _launch(self, job: MarginJob, scenario, now: float) -> None:
         parent, child = self._ctx.Pipe(duplex=False)
+        niceness = worker_niceness()
         process = self._ctx.Process(target=work, name="l1arm-margin-worker", daemon=True,
-                                    args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s,
+                                    args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s, niceness,
                                           self._search_fn))
         process.start()
+        lower_priority(process.pid, niceness)  # before its interpreter imports anything (a second of CPU)
         child.close()
         self._running = _Running(job, process, parent, now)
         self.started += 1

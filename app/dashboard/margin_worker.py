@@ -1,8 +1,10 @@
 """The margin worker: the body of the low-priority child process that runs one critical-delay search.
 
-It runs in a "spawn" process (a fresh interpreter: nothing of the server's threads or sockets),
-lowers its own priority first (``os.nice``) so the live simulation keeps its core, and sends one
-message back: ("ok", bounded_max, unbounded_min, runs) or ("failed", reason). It imports no viser.
+It runs in a "spawn" process (a fresh interpreter: nothing of the server's threads or sockets) at
+low priority (``worker_niceness``: the server's niceness + 10), so the live simulation keeps its
+core: the server lowers the child's priority the moment it starts (``lower_priority``), before the
+child's interpreter imports anything, and the child sets the same value again itself. It sends
+one message back: ("ok", bounded_max, unbounded_min, runs) or ("failed", reason). It imports no viser.
 """
 
 from __future__ import annotations
@@ -12,7 +14,21 @@ import signal
 
 from app.analysis.experiments import find_critical_delay
 
-NICE = 10  # added to the child's niceness (lower priority)
+NICE = 10  # added to the server's niceness (lower priority)
+MAX_NICENESS = 19  # Linux's lowest priority
+
+
+def worker_niceness() -> int:
+    """The niceness the worker runs at: this process's + NICE (at most MAX_NICENESS)."""
+    return min(MAX_NICENESS, os.getpriority(os.PRIO_PROCESS, 0) + NICE)
+
+
+def lower_priority(pid: int, niceness: int) -> None:
+    """Set process ``pid``'s niceness (0: this process); a process that has already exited is left alone."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, pid, niceness)
+    except ProcessLookupError:
+        pass
 
 
 def first_line(exc: BaseException) -> str:
@@ -25,11 +41,12 @@ def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
     return find_critical_delay(scenario, horizon=horizon_s, resolution=resolution_s, high=high_s)
 
 
-def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, search_fn=search) -> None:
+def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, niceness: int,
+         search_fn=search) -> None:
     """The child's entry point: search, send the outcome, close. A raised error is sent as a reason."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
     try:
-        os.nice(NICE)
+        lower_priority(0, niceness)  # the server did already; the same value again is allowed
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
         message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
     except Exception as exc:  # noqa: BLE001 - sent to the dashboard, which says "margin: failed (...)"
