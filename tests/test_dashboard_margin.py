@@ -177,6 +177,8 @@ def test_label_names_the_settings_and_the_task():
     text = settings_text(job)
     assert text == ("Γ = 1e5, ωc = 12, l1, drag task without the drag: the wrist held where it attaches, ur5, "
                     "noise 0.05 rad/s, delay on the total part, 20 s horizon")
+    assert settings_text(MarginJob.for_settings(Settings(mode="switching", f_cr=0.1, paper_rule=True))).endswith(
+        "the scripted switching run, F_cr = 0.1 N, V_cr = 0.05 m/s, the paper's switching rule, 20 s horizon")
     assert gamma_text(10 ** 5.5) == "3.16e5" and gamma_text(100.0) == "1e2"
     assert not math.isnan(job.horizon_s)
 

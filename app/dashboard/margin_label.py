@@ -41,6 +41,10 @@ def settings_text(job: MarginJob) -> str:
     if s.base_motion:
         parts.append("base motion")
     parts.append(f"delay on the {s.applies_to} part" if s.applies_to != "adaptive" else "")
+    if s.mode in ("drag", "switching"):  # the switching rule is part of these tasks' scenarios
+        if (s.f_cr, s.v_cr) != (Settings.f_cr, Settings.v_cr):
+            parts.append(f"F_cr = {s.f_cr:g} N, V_cr = {s.v_cr:g} m/s")
+        parts.append("the paper's switching rule" if s.paper_rule else "")
     parts.append(f"{job.horizon_s:g} s horizon")
     return ", ".join(p for p in parts if p)
 
