@@ -9,6 +9,7 @@ order, arrays of shape (n,). Same seed, same trajectory.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -81,6 +82,14 @@ class Simulation:
         self.divergence = self.engine.divergence[0]  # the dashboard widens it at a live reference jump
         self.q0 = self.engine.q0[0]
         self.last: StepRecord | None = None
+
+    def fork(self) -> "Simulation":
+        """An independent copy of this run's whole state (plant, controller, delay line and its history,
+        noise streams, base motion, divergence monitor, task with its supervisor, estimator and wrist),
+        sharing only the robot and its Pinocchio models (read-only here). Stepped alike, it goes on
+        bit for bit as this run would; nothing of this run changes."""
+        r = self.robot
+        return copy.deepcopy(self, {id(r): r, id(r.model): r.model, id(r.visual_model): r.visual_model})
 
     # -- state ------------------------------------------------------------------------------------
     @property
