@@ -22,7 +22,7 @@ def headless(**settings) -> SimulationLoop:
 def run(loop: SimulationLoop, seconds: float) -> None:
     for _ in range(int(round(seconds / loop.sim.dt / 10))):
         loop._guarded_steps(10)
-        loop.plots.maybe_add(loop.sim)
+        loop.sample_plots()
 
 
 @pytest.mark.parametrize("delay_ms", [150.0, 200.0])

@@ -31,6 +31,7 @@ class _View:
     def __init__(self, app: "DashboardApp"):
         self.app = app
         self._halt_notes: list = []
+        self._ghost_kind: str | None = None  # the ghost's controller type while it is on
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
@@ -44,7 +45,18 @@ class _View:
         self.app.scene.draw(snap, time.perf_counter())
 
     def plot(self, buf, settings, window_s) -> None:
-        self.app.plots.update(buf.window(window_s, points_for(buf.n)), settings.f_cr, settings.v_cr)
+        kind = self._ghost_kind
+        self.app.plots.update(buf.window(window_s, points_for(buf.n, kind is not None)), settings.f_cr, settings.v_cr,
+                              kind)
+
+    def ghost_applied(self, ghost) -> None:
+        self._ghost_kind = ghost.settings.controller_type if ghost.settings.on else None
+        self.app.panel.ghost.applied(ghost)
+        if ghost.settings.on:
+            self.app.scene.ghost_arm.prepare()  # its meshes, before the loop re-anchors time
+
+    def ghost_status(self, note: str) -> None:
+        self.app.panel.ghost.set_note(note)
 
     def status(self, lines, paused) -> None:
         self.app.panel.set_status(lines)

@@ -13,16 +13,18 @@ import logging
 import threading
 import time
 import traceback
-from collections import deque
 
 import numpy as np
 
 from robots import load_robot
 
+from .ghost import Ghost
 from .inbox import Inbox
+from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
 from .params import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
+from .rtf import RTF_WARN, RealTimeMeter
 from .status import status_lines
 
 log = logging.getLogger("l1arm.dashboard")
@@ -32,9 +34,7 @@ PLOT_HZ = 5.0
 STATUS_HZ = 4.0
 TICK_S = 1.0 / 120.0  # [s] the loop's period
 MAX_LAG_S = 2.0  # behind the wall clock by more than this (× speed): drop the lost time and say so
-RTF_WINDOW_S = 1.0  # [s] the real-time factor is measured over this much wall time
 DELAY_RATE = 0.5  # [s of delay per simulated s] a delay slider's change is ramped in at this rate
-RTF_WARN = 0.97  # measured / target below this raises the "cannot keep up" flag (3 %: one tick of jitter)
 
 
 class NullView:
@@ -49,6 +49,8 @@ class NullView:
     def settings_applied(self, settings: Settings) -> None: ...
     def attached_applied(self, attached: bool) -> None: ...
     def send_csv(self, client_id, text: str) -> None: ...
+    def ghost_applied(self, ghost: Ghost) -> None: ...
+    def ghost_status(self, note: str) -> None: ...
 
 
 class SimulationLoop:
@@ -60,7 +62,8 @@ class SimulationLoop:
         self.view = view or NullView()
         self.paused = False
         self.halted_reason = ""  # non-empty: diverged or raised; waits for Reset or a new task
-        self.real_time_factor = 1.0  # measured over the last RTF_WINDOW_S, relative to the speed
+        self.real_time_factor = 1.0  # measured over the last second, relative to the speed
+        self._meter = RealTimeMeter()
         self.behind = False
         self.window_s = 10.0  # [s] the plot window
         self._stop = threading.Event()
@@ -68,6 +71,7 @@ class SimulationLoop:
         self.ticks = 0
         self.errors = 0
         self._robots: dict[str, object] = {}  # loaded once per catalog name
+        self.ghost = Ghost()  # the optional second controller, stepped in lockstep (ghost.py)
         self._rebuild()
 
     # -- life cycle -------------------------------------------------------------------------
@@ -87,6 +91,7 @@ class SimulationLoop:
         if robot is None:
             robot = self._robots[self.settings.robot] = load_robot(self.settings.robot)
         self.sim = build_simulation(self.settings, robot)
+        self.ghost.rebuild(self.settings, robot)
         self._delay_goal = self.sim.delay_seconds  # [s] where the delay ramps to
         self.plots = PlotBuffer(self.sim.robot.nv)
         self.good = self._snapshot()
@@ -102,7 +107,7 @@ class SimulationLoop:
         """Simulated time follows the wall clock from now on, starting at ``sim_t`` (default: now)."""
         self._wall0 = time.perf_counter()
         self._sim0 = self.sim.t if sim_t is None else sim_t
-        self._rtf_samples: deque[tuple[float, float]] = deque()
+        self._meter.restart()
         self.real_time_factor = 1.0
 
     def target_time(self, now: float) -> float:
@@ -115,6 +120,9 @@ class SimulationLoop:
         wrist = values.pop("wrist", None)
         attached = values.pop("attached", None)
         self.window_s = float(values.pop("window_s", self.window_s))
+        if self.ghost.take(values, self.sim, self.settings):  # never touches the main run
+            self.view.ghost_applied(self.ghost)  # may load the ghost's meshes for a second: anchor after it
+            self._anchor()
         if values:
             old = self.settings
             if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
@@ -126,10 +134,11 @@ class SimulationLoop:
             else:
                 self._apply_live(changed, old)
             self.view.settings_applied(self.settings)
-        task = self.sim.task
+        tasks = self.ghost.tasks(self.sim)  # the main run's and the ghost's: the same wrist, the same attachment
         if wrist is not None and self.settings.mode == "drag":
-            task.set_wrist(np.asarray(wrist, dtype=float))
-        if attached is not None and task.set_attached(bool(attached)):
+            for task in tasks:
+                task.set_wrist(np.asarray(wrist, dtype=float))
+        if attached is not None and [task.set_attached(bool(attached)) for task in tasks][0]:
             self.view.attached_applied(bool(attached))
         for cmd in commands:
             self._command(cmd)
@@ -150,7 +159,7 @@ class SimulationLoop:
             else:
                 self.paused = True
                 self._guarded_steps(1)
-                self.plots.maybe_add(self.sim)
+                self.sample_plots()
                 self._publish(force=True)
         elif cmd.startswith("download:"):
             self.view.send_csv(cmd.split(":", 1)[1], self.plots.csv_text(self.window_s))
@@ -172,27 +181,14 @@ class SimulationLoop:
                                           "to start a new run.")
 
     def _apply_live(self, changed: set[str], old: Settings) -> None:
-        s, sim = self.settings, self.sim
-        if changed & {"log10_gamma", "omega_c", "regressor"}:
-            sim.set_controller_config(sim.config.replace(gamma=s.gamma, omega_c=s.omega_c, regressor=s.regressor))
-        if "controller_type" in changed:
-            sim.set_controller_type(s.controller_type)
-        if "applies_to" in changed:
-            sim.set_delay(sim.delay_seconds, s.applies_to)
+        s = self.settings
+        apply_controller(self.sim, s, changed)  # the main controller only: the ghost has its own
         if "delay_ms" in changed:
             # ramped, not jumped: a jump of 200 ms replays the last 200 ms of commands at once, a kick
             # that near the critical delay can start a divergence the same delay from Reset never has
             self._delay_goal = s.delay_ms / 1000.0
-        if "noise" in changed:
-            sim.set_noise(s.noise)
-        if "base_motion" in changed:
-            sim.set_base_motion(s.base_motion)
-        if changed & {"f_cr", "v_cr"}:
-            sim.task.set_thresholds(s.f_cr, s.v_cr)
-        if "paper_rule" in changed and sim.supervisor is not None:
-            sim.supervisor.hysteresis, sim.supervisor.min_dwell = s.hysteresis, s.min_dwell
-        if "alpha" in changed and sim.task.set_step_alpha(s.alpha):
-            sim.divergence.reference_jumped(sim.t, abs(s.alpha - old.alpha))  # a command, not a divergence
+        apply_disturbances(self.sim, s, changed, old)
+        self.ghost.follow(s, changed, old)
 
     # -- stepping ---------------------------------------------------------------------------
     def _ramp_delay(self, seconds: float) -> None:
@@ -216,7 +212,14 @@ class SimulationLoop:
             self.errors += 1
             log.error("simulation raised:\n%s", traceback.format_exc())
             self._halt(f"the simulation raised {type(exc).__name__}: {exc}")
+        frozen = self.ghost.catch_up(self.sim)  # to the same control period, right after the main run
+        if frozen:
+            self.view.notify("Ghost frozen", f"The ghost {frozen}; the main run goes on.")
         return done
+
+    def sample_plots(self) -> None:
+        """The plot ring's sample of this period: the main run's and the ghost's (in lockstep)."""
+        self.plots.maybe_add(self.sim, self.ghost.sim)
 
     def _halt(self, reason: str) -> None:
         self.paused = True
@@ -226,7 +229,7 @@ class SimulationLoop:
     def _snapshot(self) -> Snapshot:
         sim = self.sim
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
-                        bool(sim.attached), sim.mode)
+                        bool(sim.attached), sim.mode, self.ghost.q_pin)
 
     def tick(self) -> None:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""
@@ -244,7 +247,7 @@ class SimulationLoop:
                 chunk = min(steps, 10)
                 done = self._guarded_steps(chunk)
                 steps -= done
-                self.plots.maybe_add(self.sim)
+                self.sample_plots()
                 if done < chunk or time.perf_counter() > budget:
                     break
             self._measure_rtf()
@@ -252,15 +255,9 @@ class SimulationLoop:
         self._publish()
 
     def _measure_rtf(self) -> None:
-        now = time.perf_counter()
-        samples = self._rtf_samples
-        samples.append((now, self.sim.t))
-        while len(samples) > 2 and now - samples[1][0] >= RTF_WINDOW_S:
-            samples.popleft()
-        (w0, s0), (w1, s1) = samples[0], samples[-1]
-        if w1 - w0 >= 0.5 * RTF_WINDOW_S:
-            self.real_time_factor = (s1 - s0) / (w1 - w0) / self.settings.speed
-            self.behind = self.real_time_factor < RTF_WARN
+        factor = self._meter.add(time.perf_counter(), self.sim.t, self.settings.speed)
+        if factor is not None:
+            self.real_time_factor, self.behind = factor, factor < RTF_WARN
 
     _next_scene = _next_plot = _next_status = 0.0
 
@@ -277,6 +274,7 @@ class SimulationLoop:
         if force or now >= self._next_status:
             self._next_status = now + 1.0 / STATUS_HZ
             self.view.status(self.status_lines(), self.paused)
+            self.view.ghost_status(self.ghost.note(self.sim))
 
     def status_lines(self) -> list[str]:
         return status_lines(self)

@@ -10,10 +10,12 @@ import html
 
 from robots import robot_names
 
+from .ghost_panel import GhostPanel
 from .help import HELP_MD
-from .params import (CHOICES, CONTROLLER_NOTES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, Settings,
-                     choose, clamp, flag)
+from .params import (CHOICES, CONTROLLER_NOTES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, Settings,
+                     choose, clamp, flag, uses_gamma)
 from .plot_buffer import WINDOWS_S
+from .widget_value import take_value
 
 STATUS_LINES = 3  # the status area always has this many lines, so the panel below never moves
 WINDOW_LABELS = {f"{w:g} s": w for w in WINDOWS_S}
@@ -68,6 +70,7 @@ class Panel:
             self._slider("ωc [rad/s]", "omega_c", settings.omega_c)
             self._add("regressor", gui.add_dropdown("Regressor", options=list(CHOICES["regressor"]),
                                                     initial_value=settings.regressor), settings.regressor)
+        self.ghost = GhostPanel(server, inbox, self._notify_refused)  # its own folder, right after the controller's
         with gui.add_folder("Disturbances"):
             self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
             self._add("applies_to", gui.add_dropdown("Delay acts on", options=list(CHOICES["applies_to"]),
@@ -145,20 +148,17 @@ class Panel:
         def _(event):
             if _from_server(event):
                 return
-            raw = event.target.value
-            try:
-                value, shown = self._validate(key, raw)
-            except RefusedValue as exc:
-                self.refused += 1
-                handle.value = self.good[key]  # the last good value, on every client
-                self._notify_refused(event, str(exc))
+            taken = take_value(event, self.good, key, lambda raw: self._validate(key, raw), self._refused)
+            if taken is None:
                 return
-            if not (type(shown) is type(raw) and shown == raw):
-                handle.value = shown  # viser does not clamp: correct every client's widget
-            self.good[key] = shown
+            value, _ = taken
             if key == "log10_gamma":
                 self.gamma_text.content = self._gamma_md(value)
             self.inbox.put(key, value)
+
+    def _refused(self, event, message: str) -> None:
+        self.refused += 1
+        self._notify_refused(event, message)
 
     def _notify_refused(self, event, message: str) -> None:
         clients = [event.client] if getattr(event, "client", None) is not None else \
@@ -181,8 +181,7 @@ class Panel:
     def show_for(self, s: Settings) -> None:
         """Show only the controls that act in the chosen task."""
         self.alpha.visible = s.mode == "step"
-        uses_gamma = s.controller_type == "l1"  # l1-pc's rate is set by the control period; pd, reference: none
-        self.gamma.visible = self.gamma_text.visible = self.handles["regressor"].visible = uses_gamma
+        self.gamma.visible = self.gamma_text.visible = self.handles["regressor"].visible = uses_gamma(s.controller_type)
         self.controller_note.content = CONTROLLER_NOTES.get(s.controller_type, "")
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"

@@ -65,6 +65,12 @@ CONTROLLER_NOTES = {
 }
 
 
+def uses_gamma(controller_type: str) -> bool:
+    """Whether a controller folder shows Γ and the regressor for this type (l1-pc's rate is set by the
+    control period; pd and reference-system have none)."""
+    return controller_type == "l1"
+
+
 class RefusedValue(AppError):
     """A browser value the server does not take (named, expected, and at most 80 characters of it)."""
 

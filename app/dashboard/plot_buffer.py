@@ -2,7 +2,8 @@
 
 The ring holds the longest plot window (``MAX_WINDOW_S``) at one sample per ``PLOT_SAMPLE_S`` of
 simulated time, whatever the run's length: the dashboard's live state never grows. What is sent
-to a browser is a window of it decimated to at most ``MAX_POINTS`` points, as float32.
+to a browser is a window of it decimated to at most ``MAX_POINTS`` points, as float32. The
+ghost's tracking error and torque are columns of the same ring (NaN where no ghost ran).
 """
 
 from __future__ import annotations
@@ -20,10 +21,12 @@ MAX_POINTS = 200  # points per series sent to a browser, whatever the window
 PLOT_UPDATE_BYTES = 14_000  # [B] float32 payload of one update of all the charts (t sent once per chart)
 
 
-def points_for(n: int) -> int:
+def points_for(n: int, ghost: bool = False) -> int:
     """Points per series for an n-joint arm: the charts carry 8 + 4 n float32 columns in all
-    (q/qd 1 + 2n, u 1 + n, force 5, r̃ 1 + n), kept to ``PLOT_UPDATE_BYTES`` per update (at least 100)."""
-    return int(min(MAX_POINTS, max(100, PLOT_UPDATE_BYTES // (4 * (8 + 4 * n)))))
+    (q/qd 1 + 2n, u 1 + n, force 5, r̃ 1 + n), 9 + 7 n with the ghost (its u: n more; the error
+    chart 1 + 2n), kept to ``PLOT_UPDATE_BYTES`` per update (at least 100)."""
+    columns = 9 + 7 * n if ghost else 8 + 4 * n
+    return int(min(MAX_POINTS, max(100, PLOT_UPDATE_BYTES // (4 * columns))))
 
 
 @dataclass
@@ -37,15 +40,17 @@ class Snapshot:
     force: np.ndarray
     attached: bool
     mode: str
+    ghost_q_pin: np.ndarray | None = None  # the ghost's pose (None: no ghost)
 
 
 class PlotBuffer:
-    """A fixed-size ring of decimated samples: t, q, qd, u, r̃ (n each), |F|, |v_ee|."""
+    """A fixed-size ring of decimated samples: t, q, qd, u, r̃ (n each), |F|, |v_ee|, and the ghost's
+    q − qd and u (n each)."""
 
     def __init__(self, n: int):
         self.n = n
         self.size = int(round(MAX_WINDOW_S / PLOT_SAMPLE_S))
-        self._cols = 1 + 4 * n + 2  # t | q | qd | u | r̃ | |F| | |v_ee|
+        self._cols = 1 + 4 * n + 2 + 2 * n  # t | q | qd | u | r̃ | |F| | |v_ee| | ghost q − qd | ghost u
         self._ring = np.zeros((self.size, self._cols))
         self._count = 0  # samples written so far (the ring keeps the last ``size``)
         self._next = -math.inf
@@ -53,7 +58,8 @@ class PlotBuffer:
     def __len__(self) -> int:
         return min(self._count, self.size)
 
-    def maybe_add(self, sim) -> None:
+    def maybe_add(self, sim, ghost=None) -> None:
+        """Sample the main run (and ``ghost``, a Simulation in lockstep, where it has this period)."""
         rec = sim.last
         if rec is None or rec.t < self._next:
             return
@@ -66,8 +72,14 @@ class PlotBuffer:
         row[1 + 2 * n:1 + 3 * n] = rec.u
         row[1 + 3 * n:1 + 4 * n] = rec.r_tilde
         f = sim.force
-        row[-2] = math.sqrt(float(f @ f))
-        row[-1] = sim.ee_speed
+        row[1 + 4 * n] = math.sqrt(float(f @ f))
+        row[2 + 4 * n] = sim.ee_speed
+        g = ghost.last if ghost is not None else None
+        if g is not None and g.t == rec.t:
+            row[3 + 4 * n:3 + 5 * n] = g.q - g.qd
+            row[3 + 5 * n:] = g.u
+        else:  # no ghost, or a frozen one: a gap in its lines
+            row[3 + 4 * n:] = math.nan
         self._count += 1
 
     def _ordered(self) -> np.ndarray:
@@ -79,7 +91,7 @@ class PlotBuffer:
 
     def window(self, window_s: float, max_points: int | None = MAX_POINTS) -> dict[str, np.ndarray]:
         """The last ``window_s`` [s], every ``stride``-th sample so that at most ``max_points`` remain
-        (None: all), as float32 columns: t, q, qd, u, r_tilde (k × n), force, speed (k)."""
+        (None: all), as float32 columns: t, q, qd, u, r_tilde, ghost_e, ghost_u (k × n), force, speed (k)."""
         rows = self._ordered()
         if len(rows):
             rows = rows[rows[:, 0] >= rows[-1, 0] - window_s]
@@ -89,7 +101,8 @@ class PlotBuffer:
         n = self.n
         a = rows.astype(np.float32)
         return {"t": a[:, 0], "q": a[:, 1:1 + n], "qd": a[:, 1 + n:1 + 2 * n], "u": a[:, 1 + 2 * n:1 + 3 * n],
-                "r_tilde": a[:, 1 + 3 * n:1 + 4 * n], "force": a[:, -2], "speed": a[:, -1]}
+                "r_tilde": a[:, 1 + 3 * n:1 + 4 * n], "force": a[:, 1 + 4 * n], "speed": a[:, 2 + 4 * n],
+                "ghost_e": a[:, 3 + 4 * n:3 + 5 * n], "ghost_u": a[:, 3 + 5 * n:]}
 
     def csv_text(self, window_s: float) -> str:
         """The window at full ring resolution as CSV, one header line naming every column and unit."""
@@ -99,7 +112,8 @@ class PlotBuffer:
         n = self.n
         names = (["t [s]"] + [f"q{j + 1} [rad]" for j in range(n)] + [f"qd{j + 1} [rad]" for j in range(n)]
                  + [f"u{j + 1} [N m]" for j in range(n)] + [f"r_tilde{j + 1} [rad/s]" for j in range(n)]
-                 + ["|F| [N]", "|v_ee| [m/s]"])
+                 + ["|F| [N]", "|v_ee| [m/s]"] + [f"ghost_e{j + 1} [rad]" for j in range(n)]
+                 + [f"ghost_u{j + 1} [N m]" for j in range(n)])
         out = io.StringIO()
         out.write(",".join(names) + "\n")
         np.savetxt(out, rows, delimiter=",", fmt="%.9g")

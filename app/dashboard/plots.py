@@ -3,7 +3,9 @@
 Each update sends at most ``MAX_POINTS`` float32 points per series (``PlotBuffer.window``). The y
 ranges are chosen here (rounded up to 1, 2 or 5 × 10^k and changed only when the data leave them
 or shrink far inside), so the ticks stay put and the top tick is never clipped; r̃ is drawn in a
-power-of-ten unit written in its title, so its ticks read as plain numbers.
+power-of-ten unit written in its title, so its ticks read as plain numbers. With the ghost on, its
+torque is drawn dashed in the u chart (same colours) and a chart of the tracking error q − qd shows
+the main run's (solid) beside the ghost's (dashed); a frozen ghost's lines stop (NaN samples).
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from viser import uplot
 COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
 PLOT_HEIGHT_PX = 250
 R_TILDE_TITLE = "prediction error r̃"
+U_TITLE = "adaptive torque u [N m]"
+GHOST_DASH = [6, 4]
 
 
 def nice_ceiling(x: float) -> float:
@@ -60,9 +64,11 @@ class PlotsView:
         self._ranges: dict[str, tuple[float, float]] = {}
         self._r_exp = 0
         self.updates = 0
+        self.ghost = False  # the ghost's series are in the charts
+        self._ghost_kind: str | None = None
 
-    def build(self, n: int) -> None:
-        if self.n == n:
+    def build(self, n: int, ghost: bool = False) -> None:
+        if (self.n, self.ghost) == (n, ghost):
             return
         for h in self.handles.values():
             h.remove()
@@ -74,15 +80,18 @@ class PlotsView:
         for j in range(n):
             q += [_series(f"q{j + 1}", COLORS[j % 7]),
                   _series(f"{'d' if short else 'qd'}{j + 1}", COLORS[j % 7], 1.0, [6, 4])]
+        ghosts = [_series(f"g{j + 1}", COLORS[j % 7], 1.2, GHOST_DASH) for j in range(n)] if ghost else []
         charts = {
             "q": ("q (solid) and qd (dashed) [rad]" if not short else "q (solid) and qd (dashed: d1…) [rad]", q),
-            "u": ("adaptive torque u [N m]", [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)]),
-            "force": ("|F| [N] (red), |v_ee| [m/s] (blue); dashed: F_cr, V_cr",
-                      [t, _series("|F|", "#d62728"), _series("F_cr", "#d62728", 1.0, [4, 4]),
-                       _series("|v_ee|", "#1f77b4"), _series("V_cr", "#1f77b4", 1.0, [4, 4])]),
-            "r_tilde": (R_TILDE_TITLE + " [rad/s]",
-                        [t] + [_series(f"r̃{j + 1}", COLORS[j % 7], 1.2) for j in range(n)]),
+            "u": (U_TITLE, [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)] + ghosts),
         }
+        if ghost:  # third, so that the q and u charts stay where they are
+            charts["error"] = ("tracking error q − qd [rad] (dashed: ghost)",
+                               [t] + [_series(f"e{j + 1}", COLORS[j % 7], 1.2) for j in range(n)] + ghosts)
+        charts["force"] = ("|F| [N] (red), |v_ee| [m/s] (blue); dashed: F_cr, V_cr",
+                           [t, _series("|F|", "#d62728"), _series("F_cr", "#d62728", 1.0, [4, 4]),
+                            _series("|v_ee|", "#1f77b4"), _series("V_cr", "#1f77b4", 1.0, [4, 4])])
+        charts["r_tilde"] = (R_TILDE_TITLE + " [rad/s]", [t] + [_series(f"r̃{j + 1}", COLORS[j % 7], 1.2) for j in range(n)])
         with self.container:
             for key, (title, series) in charts.items():
                 self.handles[key] = self.server.gui.add_uplot(
@@ -90,30 +99,39 @@ class PlotsView:
                     padding=(14, 18, 0, 0), legend=uplot.Legend(live=False),
                     axes=(uplot.Axis(label="t [s]", size=36), uplot.Axis(size=58)),
                     scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=False, range=(-1.0, 1.0))})
-        self.n = n
+        self.n, self.ghost, self._ghost_kind = n, ghost, None
 
     def _set_range(self, key: str, cols: list[np.ndarray]) -> None:
-        if not cols or not len(cols[0]):
+        finite = [f for f in (c[np.isfinite(c)] for c in cols) if f.size]  # a frozen ghost's gap is NaN
+        if not finite:
             return
-        lo = float(min(np.min(c) for c in cols))
-        hi = float(max(np.max(c) for c in cols))
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            return
+        lo = float(min(np.min(c) for c in finite))
+        hi = float(max(np.max(c) for c in finite))
         new = next_range(self._ranges.get(key), lo, hi)
         if new != self._ranges.get(key):
             self._ranges[key] = new
             self.handles[key].scales = {"x": uplot.Scale(time=False, auto=True),
                                         "y": uplot.Scale(auto=False, range=new)}
 
-    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float) -> None:
+    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float, ghost_kind: str | None = None) -> None:
+        """Push a window; ``ghost_kind``: the ghost's controller type (None: no ghost)."""
         t = win["t"]
         if len(t) < 2 or not self.handles:
             return
         n = win["q"].shape[1]
+        self.build(n, ghost_kind is not None)
+        if ghost_kind != self._ghost_kind:
+            self._ghost_kind = ghost_kind
+            self.handles["u"].title = U_TITLE + (f" (dashed: ghost {ghost_kind})" if ghost_kind else "")
         q_cols = []
         for j in range(n):
             q_cols += [win["q"][:, j], win["qd"][:, j]]
         u_cols = [win["u"][:, j] for j in range(n)]
+        charts = [("q", q_cols), ("u", u_cols)]
+        if self.ghost:
+            u_cols += [win["ghost_u"][:, j] for j in range(n)]
+            e = win["q"] - win["qd"]
+            charts.append(("error", [e[:, j] for j in range(n)] + [win["ghost_e"][:, j] for j in range(n)]))
         ones = np.ones_like(t)
         f_cols = [win["force"], np.float32(f_cr) * ones, win["speed"], np.float32(v_cr) * ones]
         r = win["r_tilde"]
@@ -126,7 +144,7 @@ class PlotsView:
             self.handles["r_tilde"].title = f"{R_TILDE_TITLE} [{unit}]"
         r_cols = [(r[:, j] * np.float32(10.0 ** -exp)) for j in range(n)]
         with self.server.atomic():
-            for key, cols in (("q", q_cols), ("u", u_cols), ("force", f_cols), ("r_tilde", r_cols)):
+            for key, cols in charts + [("force", f_cols), ("r_tilde", r_cols)]:
                 self._set_range(key, cols)
                 self.handles[key].data = tuple([t] + cols)
         self.updates += 1

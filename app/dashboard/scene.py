@@ -7,7 +7,8 @@ from collections import deque
 
 import numpy as np
 import pinocchio as pin
-from pinocchio.visualize import ViserVisualizer
+
+from .arm_visual import GhostArm, load_arm, remove_arm
 
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
@@ -43,6 +44,7 @@ class SceneView:
     def __init__(self, server, inbox):
         self.server = server
         self.inbox = inbox
+        self.ghost_arm = GhostArm(server)
         self._vis = None
         self._robot = None
         self._grid = None
@@ -68,10 +70,8 @@ class SceneView:
     def set_robot(self, robot, mode: str, p_ee: np.ndarray) -> None:
         if self._robot is not robot:
             self._remove_robot()
-            vis = ViserVisualizer(robot.model, robot.visual_model, robot.visual_model)
-            vis.initViewer(viewer=self.server)
-            vis.loadViewerModel(rootNodeName="/robot")
-            self._vis, self._robot = vis, robot
+            self._vis, self._robot = load_arm(self.server, robot, "/robot"), robot
+            self.ghost_arm.set_robot(robot)
             self.reach = reach = reach_of(robot)
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
             if self._grid is not None:
@@ -135,12 +135,8 @@ class SceneView:
                 client.camera.look_at = look
 
     def _remove_robot(self) -> None:
-        if self._vis is None:
-            return
-        for handle in list(self._vis.frames.values()):
-            handle.remove()
-        for root in (self._vis.visualRootFrame, self._vis.collisionRootFrame, self._vis.framesRootFrame):
-            root.remove()
+        if self._vis is not None:
+            remove_arm(self._vis)
         self._vis = None
 
     # -- per frame --------------------------------------------------------------------------
@@ -153,6 +149,7 @@ class SceneView:
             self._ee_trail.append(np.array(snap.p_ee, dtype=np.float32))
         with self.server.atomic():
             self._vis.display(snap.q_pin)
+            self.ghost_arm.draw(snap.ghost_q_pin)
             if trails:
                 self.ee_trail.points = _segments(self._ee_trail)
             if snap.p_wrist is None:

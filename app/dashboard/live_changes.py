@@ -1,0 +1,40 @@
+"""Settings changed live, applied to a running Simulation between control periods.
+
+The same functions act on the main run and on the ghost (``ghost.py``), so that both feel the
+same disturbances and task settings; only the controller differs between them.
+"""
+
+from __future__ import annotations
+
+from app.sim import Simulation
+
+from .params import Settings
+
+GAIN_KEYS = frozenset({"log10_gamma", "omega_c", "regressor"})
+
+
+def apply_controller(sim: Simulation, s: Settings, changed: set[str]) -> None:
+    """The controller's gains and type from ``s`` where ``changed`` names them (a new type starts
+    from r̂ = r; the run goes on)."""
+    if changed & GAIN_KEYS:
+        sim.set_controller_config(sim.config.replace(gamma=s.gamma, omega_c=s.omega_c, regressor=s.regressor))
+    if "controller_type" in changed:
+        sim.set_controller_type(s.controller_type)
+
+
+def apply_disturbances(sim: Simulation, s: Settings, changed: set[str], old: Settings) -> None:
+    """What acts on the plant and the task besides the controller: where the delay acts, velocity
+    noise, base motion, the switching thresholds and rule, a step's target (the delay itself is
+    ramped by the loop)."""
+    if "applies_to" in changed:
+        sim.set_delay(sim.delay_seconds, s.applies_to)
+    if "noise" in changed:
+        sim.set_noise(s.noise)
+    if "base_motion" in changed:
+        sim.set_base_motion(s.base_motion)
+    if changed & {"f_cr", "v_cr"}:
+        sim.task.set_thresholds(s.f_cr, s.v_cr)
+    if "paper_rule" in changed and sim.supervisor is not None:
+        sim.supervisor.hysteresis, sim.supervisor.min_dwell = s.hysteresis, s.min_dwell
+    if "alpha" in changed and sim.task.set_step_alpha(s.alpha):
+        sim.divergence.reference_jumped(sim.t, abs(s.alpha - old.alpha))  # a command, not a divergence
