@@ -155,3 +155,44 @@ def test_keeps_real_time_while_streaming_to_a_browser(browser_page):
           f"max lag {max(lags) * 1000:.0f} ms")
     assert rate >= 0.98 and max(lags) < 1.0  # the shown state stays within a second of the clock
     assert not loop.behind
+
+
+def _purple_pixels(page) -> int:
+    """Pixels of the 3D view in the ghost's hue (red and blue well above green; the main arm, floor and
+    gizmo arrows have few or none: counted before and after, not against zero)."""
+    import io
+
+    from PIL import Image
+
+    box = page.locator('canvas[data-engine^="three.js"]').bounding_box()
+    rgb = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=box))).convert("RGB")).astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return int(((b - g > 40) & (r - g > 20)).sum())
+
+
+def test_the_ghost_is_drawn_translucent_beside_the_arm_and_real_time_holds(browser_page):
+    """Ticking Ghost on in its folder runs a pd ghost beside the l1 arm: its arm's scene nodes exist
+    and are shown, the 3D view gains ghost-purple pixels (it sags away from the arm), at 1× the loop
+    keeps ≥ 0.98 of the wall clock over 5 s with it on; unticked, the purple goes."""
+    app, page = browser_page
+    loop = app.loop
+    before = _purple_pixels(page)
+    page.get_by_text("Ghost controller", exact=True).click()
+    page.get_by_text("Ghost on", exact=True).click()
+    assert wait_for(lambda: loop.ghost.running and app.scene.ghost_arm.shown, timeout=10)
+    arm = app.scene.ghost_arm._vis
+    assert arm.viewerRootNodeName == "/ghost" and arm.visualRootFrame.visible and len(arm.frames) > 0
+    time.sleep(2.0)  # the pd ghost sags away from the arm it was forked from
+    t0, w0 = loop.sim.t, time.perf_counter()
+    time.sleep(5.0)
+    rate = (loop.sim.t - t0) / (time.perf_counter() - w0)
+    shown = _purple_pixels(page)
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "dashboard_ghost.png"))
+    print(f"ghost on: real-time factor over 5 s {rate:.3f}; purple pixels {before} -> {shown}")
+    assert rate >= 0.98 and not loop.ghost.frozen_reason
+    assert shown > before + 2000
+    page.get_by_text("Ghost on", exact=True).click()
+    assert wait_for(lambda: loop.ghost.sim is None and not app.scene.ghost_arm.shown, timeout=10)
+    time.sleep(0.5)
+    assert _purple_pixels(page) < before + 500

@@ -1,4 +1,4 @@
-"""Soak: the default (drag) mode under a flood of random slider values, choices, buttons and drags.
+"""Soak: the default (drag) mode, the ghost on, under a flood of random slider values, choices, buttons and drags.
 
 CI runs it for ``L1ARM_SOAK_SECONDS`` (default 60 s); by hand, ``L1ARM_SOAK_SECONDS=600`` gives the
 10-minute run. Memory is measured after a warm-up (robots loaded, rings full) and at the end.
@@ -15,15 +15,18 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.params import MODE_LABELS, RANGES, SPEEDS, Settings
+from controllers import CONTROLLER_TYPES
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
 SOAK_SECONDS = float(os.environ.get("L1ARM_SOAK_SECONDS", "60"))
 RSS_GROWTH_BOUND_MB = 40.0  # after warm-up; a leak of one record per period would pass this in minutes
 SLIDERS = {"log10 Γ": "log10_gamma", "ωc [rad/s]": "omega_c", "Delay [ms]": "delay_ms",
-           "Velocity noise [rad/s]": "noise", "F_cr [N]": "f_cr", "V_cr [m/s]": "v_cr", "Step α [rad]": "alpha"}
+           "Velocity noise [rad/s]": "noise", "F_cr [N]": "f_cr", "V_cr [m/s]": "v_cr", "Step α [rad]": "alpha",
+           "Ghost log10 Γ": "log10_gamma", "Ghost ωc [rad/s]": "omega_c"}
 CHOICES = {"Controller": ["l1", "pd", "reference-system"], "Regressor": ["running-max", "instantaneous"],
            "Delay acts on": ["adaptive", "total"], "Speed": list(SPEEDS) + ["×1000", 3],
-           "Plot window": ["5 s", "10 s", "30 s", "1 h"]}
+           "Plot window": ["5 s", "10 s", "30 s", "1 h"],
+           "Ghost type": list(CONTROLLER_TYPES) + ["banana"], "Ghost regressor": ["running-max", "instantaneous", 7]}
 BUTTONS = ["Reset", "Step (one period)", "Reset view", "Download data (CSV of the plot window)"]
 
 
@@ -37,16 +40,19 @@ def _rss_mb() -> float:
 
 @pytest.mark.soak
 def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
-    """Drag mode, random input ~20/s (values out of range, NaN, inf, wrong types, drags, buttons) and a rare
-    task change: no exception in the simulation thread, the server serves, RSS grows less than the bound."""
+    """Drag mode with the ghost on, random input ~20/s (values out of range, NaN, inf, wrong types, drags,
+    buttons, ghost types and gains, the ghost rarely off and on) and a rare task change: no exception in the
+    simulation thread or the ghost, the server serves, the ghost runs at the end, RSS grows less than the bound."""
     rng = random.Random(0)
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
     c = ViserTestClient(app.port)
     try:
         c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        labels = list(SLIDERS) + list(CHOICES) + BUTTONS + ["Task", "Robot", "Base motion (eq. 30)"]
+        labels = list(SLIDERS) + list(CHOICES) + BUTTONS + ["Task", "Robot", "Base motion (eq. 30)", "Ghost on"]
         uuids = {label: c.gui_uuid(label) for label in labels}
         uuids["play"] = c.gui_uuid_any("❚❚ Pause", "▶ Play")
+        c.send({"type": "GuiUpdateMessage", "uuid": uuids["Ghost on"], "updates": {"value": True}})
+        assert wait_for(lambda: app.loop.ghost.running)
         start = time.monotonic()
         warm = min(15.0, SOAK_SECONDS / 4)
         rss_warm = None
@@ -69,7 +75,7 @@ def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
                         "updates": {"value": rng.choice(list(MODE_LABELS.values()))}})
                 c.send({"type": "GuiUpdateMessage", "uuid": uuids["Task"], "updates": {"value": MODE_LABELS["drag"]}})
             elif r < 0.62:
-                c.send({"type": "GuiUpdateMessage", "uuid": uuids["Base motion (eq. 30)"],
+                c.send({"type": "GuiUpdateMessage", "uuid": uuids[rng.choice(["Base motion (eq. 30)", "Ghost on"])],
                         "updates": {"value": rng.choice([True, False, "false", 1])}})
             elif r < 0.66:
                 label = rng.choice(BUTTONS + ["play"])
@@ -84,13 +90,16 @@ def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
             c.messages.clear()
         rss_end = _rss_mb()
         print(f"soak {SOAK_SECONDS:.0f} s, {actions} actions: RSS {rss_warm:.1f} MB after warm-up, {rss_end:.1f} MB at the end")
-        assert app.loop.errors == 0
+        assert app.loop.errors == 0 and app.loop.ghost.errors == 0
         assert actions > 10 * SOAK_SECONDS
         d = ViserTestClient(app.port)  # the server still serves a fresh client, and Reset still recovers the run
         d.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        d.set_gui("Ghost on", True)
+        d.set_gui("Ghost type", "pd")
         d.click("Reset")
         t0 = app.loop.sim.t
         assert wait_for(lambda: app.loop.sim.t > t0 + 0.2 or app.loop.sim.t < t0, timeout=15)
+        assert wait_for(lambda: app.loop.ghost.running and app.loop.ghost.sim.k == app.loop.sim.k, timeout=5)
         d.close()
         assert rss_end - rss_warm < RSS_GROWTH_BOUND_MB, f"RSS grew from {rss_warm:.0f} MB to {rss_end:.0f} MB"
     finally:

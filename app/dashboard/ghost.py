@@ -164,7 +164,7 @@ class Ghost:
         """One line for the ghost's folder: how it tracks against the main run, or why it froze."""
         s = self.settings
         if self.sim is None:
-            return "Off: tick *Ghost on* to run a second controller beside this one."
+            return "Off. Ticked, a second controller runs beside this one on the same task and disturbances."
         if self.frozen_reason:
             return (f"⚠ **Ghost frozen** ({s.controller_type}): {self.frozen_reason}. The main run goes on; "
                     "change the ghost's type or gains, or Reset, to restart it.")
