@@ -8,6 +8,7 @@ import pytest
 from app.dashboard.ghost import GhostSettings
 from app.dashboard.loop import NullView
 from app.dashboard.params import RefusedValue
+from controllers import CONTROLLER_TYPES
 from tests.test_dashboard_defects import headless, run
 from tests.viser_client import ViserTestClient, wait_for
 
@@ -174,6 +175,7 @@ def test_a_diverging_ghost_freezes_says_so_and_the_main_run_goes_on():
     ghost = loop.ghost
     assert ghost.frozen_reason.startswith("diverged at t = ")
     assert "Ghost frozen" in ghost.note(loop.sim) and ghost.frozen_reason in ghost.note(loop.sim)
+    assert loop.status_lines()[2] == f"ghost frozen (mrac): {ghost.frozen_reason}"
     assert [n[0] for n in view.notes] == ["Ghost frozen"] and not view.notes[0][2]
     assert loop.sim.status == "ok" and not loop.halted_reason and not loop.paused and loop.sim.t == pytest.approx(5.0)
     assert ghost.sim.k < loop.sim.k and np.all(np.isfinite(ghost.q_pin))
@@ -208,10 +210,14 @@ def test_reset_and_a_new_task_or_robot_restart_the_ghost_with_the_main_run():
 
 
 def test_ghost_settings_refuse_values_outside_the_panel():
-    """GhostSettings says what it expected: an unknown type, a non-bool on, Γ outside 1e2…1e7."""
-    for bad in (dict(controller_type="banana"), dict(on="yes"), dict(log10_gamma=9.0)):
-        with pytest.raises(RefusedValue, match="expected"):
+    """GhostSettings says what it expected and what came: an unknown type, a non-bool on, Γ outside 1e2…1e7."""
+    for bad, message in ((dict(controller_type="banana"), "controller_type: expected one of "
+                          + " | ".join(CONTROLLER_TYPES) + ", got 'banana'"),
+                         (dict(on="yes"), "ghost on: expected true or false, got 'yes'"),
+                         (dict(log10_gamma=9.0), "ghost log10_gamma: expected a number in [2, 7], got 9.0")):
+        with pytest.raises(RefusedValue) as err:
             GhostSettings(**bad)
+        assert str(err.value) == message
 
 
 def test_every_controller_type_is_offered_for_the_ghost_with_only_its_own_gains(dash):

@@ -37,7 +37,7 @@ class _View:
         app = self.app
         moved = app.scene._robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
-        app.plots.build(sim.robot.nv)
+        app.plots.build(sim.robot.nv, self._ghost_kind is not None)
         if moved:
             app.scene.frame(app.server.get_clients().values())
 

@@ -27,7 +27,7 @@ from app.sim import Simulation
 
 from .live_changes import GAIN_KEYS, apply_controller, apply_disturbances
 from .live_scenario import build_simulation
-from .params import RefusedValue, Settings, choose, clamp, flag
+from .params import RANGES, RefusedValue, Settings, choose, clamp, flag
 
 log = logging.getLogger("l1arm.dashboard")
 
@@ -46,8 +46,9 @@ class GhostSettings:
 
     def __post_init__(self):
         for name, value in self.as_dict().items():
-            if validated(name, value) != value:  # out of range (a browser's value is clamped before this)
-                raise RefusedValue(f"ghost {name}", value, "a value inside the panel's range")
+            if validated(name, value) != value:  # a number out of its range (a browser's is clamped before)
+                r = RANGES[name]
+                raise RefusedValue(f"ghost {name}", value, f"a number in [{r.low:g}, {r.high:g}]")
 
     def with_(self, **changes) -> "GhostSettings":
         return replace(self, **changes)

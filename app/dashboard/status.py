@@ -9,7 +9,8 @@ MODE_TEXT = {"static": "static positioning", "follow": "command following",
 
 
 def status_lines(loop) -> list[str]:
-    """Line 1: time and real time; line 2: mode and last switch; line 3: halted, paused or behind."""
+    """Line 1: time and real time; line 2: mode and last switch; line 3: halted, paused, behind or the
+    ghost frozen."""
     sim, s = loop.sim, loop.settings
     speed = SPEED_LABELS.get(s.speed, f"×{s.speed:g}")
     if loop.paused:
@@ -34,4 +35,6 @@ def status_lines(loop) -> list[str]:
         third = f"⚠ cannot keep up: measured ×{loop.real_time_factor * s.speed:.2f} < target {speed}"
     elif loop.paused:
         third = "paused — ▶ Play (space) resumes, → steps one period"
+    elif loop.ghost.frozen_reason:
+        third = f"ghost frozen ({loop.ghost.settings.controller_type}): {loop.ghost.frozen_reason}"
     return [first, mode, third]
