@@ -170,10 +170,22 @@ def _purple_pixels(page) -> int:
     return int(((b - g > 40) & (r - g > 20)).sum())
 
 
+_X_RANGES_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(v => [
+    v.chart.root.querySelector('.u-title').textContent, v.chart.scales.x.min, v.chart.scales.x.max,
+    v.chart.data[0][0], v.chart.data[0][v.chart.data[0].length - 1]])"""
+
+
+def _charts_off_their_data(page, titles: tuple[str, ...]) -> list:
+    """The charts (by title start) whose x range does not overlap their own data (viser's uPlot testpoints)."""
+    return [c for c in page.evaluate(_X_RANGES_JS) if c[0].startswith(titles)
+            and not (c[1] is not None and c[1] <= c[4] and c[2] >= c[3])]
+
+
 def test_the_ghost_is_drawn_translucent_beside_the_arm_and_real_time_holds(browser_page):
     """Ticking Ghost on in its folder runs a pd ghost beside the l1 arm: its arm's scene nodes exist
-    and are shown, the 3D view gains ghost-purple pixels (it sags away from the arm), at 1× the loop
-    keeps ≥ 0.98 of the wall clock over 5 s with it on; unticked, the purple goes."""
+    and are shown, the 3D view gains ghost-purple pixels (it sags away from the arm), the rebuilt u
+    chart and the new q − qd chart show their data (x range on it), at 1× the loop keeps ≥ 0.98 of the
+    wall clock over 5 s with it on; unticked, the purple goes."""
     app, page = browser_page
     loop = app.loop
     before = _purple_pixels(page)
@@ -182,6 +194,9 @@ def test_the_ghost_is_drawn_translucent_beside_the_arm_and_real_time_holds(brows
     assert wait_for(lambda: loop.ghost.running and app.scene.ghost_arm.shown, timeout=10)
     arm = app.scene.ghost_arm._vis
     assert arm.viewerRootNodeName == "/ghost" and arm.visualRootFrame.visible and len(arm.frames) > 0
+    charts = ("adaptive torque u", "tracking error q − qd")
+    assert wait_for(lambda: len(page.evaluate(_X_RANGES_JS)) == 5 and not _charts_off_their_data(page, charts),
+                    timeout=5), _charts_off_their_data(page, charts)
     time.sleep(2.0)  # the pd ghost sags away from the arm it was forked from
     t0, w0 = loop.sim.t, time.perf_counter()
     time.sleep(5.0)

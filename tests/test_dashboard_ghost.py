@@ -68,7 +68,9 @@ def test_drag_gives_the_ghost_exactly_the_wrist_positions_the_main_run_gets(dash
         u_series = [s["label"] for s in dash.plots.handles["u"].series]
         assert u_series[1:] == ["u1", "u2", "u3", "g1", "g2", "g3"]
         assert all(s.get("dash") for s in dash.plots.handles["u"].series[4:])
-        assert "error" in dash.plots.handles and "ghost pd" in dash.plots.handles["u"].title
+        e_series = [s["label"] for s in dash.plots.handles["error"].series]
+        assert e_series[1:] == ["e1", "e2", "e3", "g1", "g2", "g3"]
+        assert wait_for(lambda: np.isfinite(np.asarray(dash.plots.handles["u"].data[4])[-1]))  # the ghost's u is sent
     finally:
         c.close()
 

@@ -31,13 +31,13 @@ class _View:
     def __init__(self, app: "DashboardApp"):
         self.app = app
         self._halt_notes: list = []
-        self._ghost_kind: str | None = None  # the ghost's controller type while it is on
+        self._ghost_on = False  # the plots draw the ghost's series
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
         moved = app.scene._robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
-        app.plots.build(sim.robot.nv, self._ghost_kind is not None)
+        app.plots.build(sim.robot.nv, self._ghost_on)
         if moved:
             app.scene.frame(app.server.get_clients().values())
 
@@ -45,12 +45,11 @@ class _View:
         self.app.scene.draw(snap, time.perf_counter())
 
     def plot(self, buf, settings, window_s) -> None:
-        kind = self._ghost_kind
-        self.app.plots.update(buf.window(window_s, points_for(buf.n, kind is not None)), settings.f_cr, settings.v_cr,
-                              kind)
+        ghost = self._ghost_on
+        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost)
 
     def ghost_applied(self, ghost) -> None:
-        self._ghost_kind = ghost.settings.controller_type if ghost.settings.on else None
+        self._ghost_on = ghost.settings.on
         self.app.panel.ghost.applied(ghost)
         if ghost.settings.on:
             self.app.scene.ghost_arm.prepare()  # its meshes, before the loop re-anchors time

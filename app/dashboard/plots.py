@@ -3,9 +3,12 @@
 Each update sends at most ``MAX_POINTS`` float32 points per series (``PlotBuffer.window``). The y
 ranges are chosen here (rounded up to 1, 2 or 5 × 10^k and changed only when the data leave them
 or shrink far inside), so the ticks stay put and the top tick is never clipped; r̃ is drawn in a
-power-of-ten unit written in its title, so its ticks read as plain numbers. With the ghost on, its
-torque is drawn dashed in the u chart (same colours) and a chart of the tracking error q − qd shows
-the main run's (solid) beside the ghost's (dashed); a frozen ghost's lines stop (NaN samples).
+power-of-ten unit written in its title, so its ticks read as plain numbers.
+
+While the ghost runs, its torque is dashed in the u chart (same colours, g1…) and a third chart
+shows the tracking error q − qd of the main run (solid) beside the ghost's (dashed); a frozen
+ghost's lines stop (NaN samples). Turning it on or off rebuilds the charts, each starting with
+the data of the moment (not a placeholder at t = 0).
 """
 
 from __future__ import annotations
@@ -18,7 +21,6 @@ from viser import uplot
 COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"]
 PLOT_HEIGHT_PX = 250
 R_TILDE_TITLE = "prediction error r̃"
-U_TITLE = "adaptive torque u [N m]"
 GHOST_DASH = [6, 4]
 
 
@@ -64,15 +66,17 @@ class PlotsView:
         self._ranges: dict[str, tuple[float, float]] = {}
         self._r_exp = 0
         self.updates = 0
-        self.ghost = False  # the ghost's series are in the charts
-        self._ghost_kind: str | None = None
+        self.ghost = False  # the charts carry the ghost's series
 
-    def build(self, n: int, ghost: bool = False) -> None:
+    def build(self, n: int, ghost: bool = False, first: dict[str, tuple] | None = None) -> None:
+        """The charts of an n-joint arm, with the ghost's series if ``ghost``; ``first``: each chart's
+        data to start with (default: a placeholder)."""
         if (self.n, self.ghost) == (n, ghost):
             return
         for h in self.handles.values():
             h.remove()
-        self.handles, self._ranges, self._r_exp = {}, {}, 0
+        self.handles, self._ranges = {}, {}
+        first = first or {}
         x = np.zeros(2, dtype=np.float32)
         t = uplot.Series(label="t [s]")
         q = [t]
@@ -83,23 +87,27 @@ class PlotsView:
         ghosts = [_series(f"g{j + 1}", COLORS[j % 7], 1.2, GHOST_DASH) for j in range(n)] if ghost else []
         charts = {
             "q": ("q (solid) and qd (dashed) [rad]" if not short else "q (solid) and qd (dashed: d1…) [rad]", q),
-            "u": (U_TITLE, [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)] + ghosts),
+            "u": ("adaptive torque u [N m]" + ("; dashed (g1…): the ghost's" if ghost else ""),
+                  [t] + [_series(f"u{j + 1}", COLORS[j % 7], 1.2) for j in range(n)] + ghosts),
         }
         if ghost:  # third, so that the q and u charts stay where they are
-            charts["error"] = ("tracking error q − qd [rad] (dashed: ghost)",
+            charts["error"] = ("tracking error q − qd [rad]; dashed (g1…): the ghost's",
                                [t] + [_series(f"e{j + 1}", COLORS[j % 7], 1.2) for j in range(n)] + ghosts)
         charts["force"] = ("|F| [N] (red), |v_ee| [m/s] (blue); dashed: F_cr, V_cr",
                            [t, _series("|F|", "#d62728"), _series("F_cr", "#d62728", 1.0, [4, 4]),
                             _series("|v_ee|", "#1f77b4"), _series("V_cr", "#1f77b4", 1.0, [4, 4])])
-        charts["r_tilde"] = (R_TILDE_TITLE + " [rad/s]", [t] + [_series(f"r̃{j + 1}", COLORS[j % 7], 1.2) for j in range(n)])
+        charts["r_tilde"] = (self._r_title(), [t] + [_series(f"r̃{j + 1}", COLORS[j % 7], 1.2) for j in range(n)])
         with self.container:
             for key, (title, series) in charts.items():
                 self.handles[key] = self.server.gui.add_uplot(
-                    tuple([x] * len(series)), tuple(series), title=title, height=PLOT_HEIGHT_PX,
+                    first.get(key, tuple([x] * len(series))), tuple(series), title=title, height=PLOT_HEIGHT_PX,
                     padding=(14, 18, 0, 0), legend=uplot.Legend(live=False),
                     axes=(uplot.Axis(label="t [s]", size=36), uplot.Axis(size=58)),
                     scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=False, range=(-1.0, 1.0))})
-        self.n, self.ghost, self._ghost_kind = n, ghost, None
+        self.n, self.ghost = n, ghost
+
+    def _r_title(self) -> str:
+        return f"{R_TILDE_TITLE} [{'rad/s' if self._r_exp == 0 else f'10^{self._r_exp} rad/s'}]"
 
     def _set_range(self, key: str, cols: list[np.ndarray]) -> None:
         finite = [f for f in (c[np.isfinite(c)] for c in cols) if f.size]  # a frozen ghost's gap is NaN
@@ -113,23 +121,19 @@ class PlotsView:
             self.handles[key].scales = {"x": uplot.Scale(time=False, auto=True),
                                         "y": uplot.Scale(auto=False, range=new)}
 
-    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float, ghost_kind: str | None = None) -> None:
-        """Push a window; ``ghost_kind``: the ghost's controller type (None: no ghost)."""
+    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float, ghost: bool = False) -> None:
+        """Push a window; ``ghost``: a ghost runs (its series are drawn)."""
         t = win["t"]
         if len(t) < 2 or not self.handles:
             return
         n = win["q"].shape[1]
-        self.build(n, ghost_kind is not None)
-        if ghost_kind != self._ghost_kind:
-            self._ghost_kind = ghost_kind
-            self.handles["u"].title = U_TITLE + (f" (dashed: ghost {ghost_kind})" if ghost_kind else "")
+        rebuild = (self.n, self.ghost) != (n, ghost)
         q_cols = []
         for j in range(n):
             q_cols += [win["q"][:, j], win["qd"][:, j]]
-        u_cols = [win["u"][:, j] for j in range(n)]
+        u_cols = [win["u"][:, j] for j in range(n)] + ([win["ghost_u"][:, j] for j in range(n)] if ghost else [])
         charts = [("q", q_cols), ("u", u_cols)]
-        if self.ghost:
-            u_cols += [win["ghost_u"][:, j] for j in range(n)]
+        if ghost:  # the tracking errors, the main run's and the ghost's
             e = win["q"] - win["qd"]
             charts.append(("error", [e[:, j] for j in range(n)] + [win["ghost_e"][:, j] for j in range(n)]))
         ones = np.ones_like(t)
@@ -140,11 +144,12 @@ class PlotsView:
         if exp != self._r_exp:
             self._r_exp = exp
             self._ranges.pop("r_tilde", None)
-            unit = "rad/s" if exp == 0 else f"10^{exp} rad/s"
-            self.handles["r_tilde"].title = f"{R_TILDE_TITLE} [{unit}]"
-        r_cols = [(r[:, j] * np.float32(10.0 ** -exp)) for j in range(n)]
+            if not rebuild:  # a rebuilt chart starts with the new title
+                self.handles["r_tilde"].title = self._r_title()
+        charts += [("force", f_cols), ("r_tilde", [(r[:, j] * np.float32(10.0 ** -exp)) for j in range(n)])]
+        self.build(n, ghost, {key: tuple([t] + cols) for key, cols in charts})
         with self.server.atomic():
-            for key, cols in charts + [("force", f_cols), ("r_tilde", r_cols)]:
+            for key, cols in charts:
                 self._set_range(key, cols)
                 self.handles[key].data = tuple([t] + cols)
         self.updates += 1
