@@ -31,6 +31,10 @@ def load_arm(server, robot, root: str, rgba: tuple[float, float, float, float] |
     vis = cls(robot.model, robot.visual_model, robot.visual_model)
     vis.initViewer(viewer=server)
     vis.loadViewerModel(rootNodeName=root, visual_color=None if rgba is None else list(rgba))
+    if rgba is not None:  # a ghost casts no shadow (Pinocchio adds its spheres and cylinders with one)
+        for handle in vis.frames.values():
+            if hasattr(handle, "cast_shadow"):
+                handle.cast_shadow = False
     return vis
 
 
