@@ -30,6 +30,8 @@ def _state(sim) -> dict:
     out.update({f"controller.{k}": v for k, v in vars(e.controller).items() if isinstance(v, np.ndarray)})
     task = sim.task
     out.update({f"task.{k}": v for k, v in vars(task).items() if isinstance(v, np.ndarray)})
+    sup = sim.supervisor  # None in trajectory tracking
+    out["supervisor"] = np.frombuffer(repr(None if sup is None else (sup.mode, sup.log)).encode(), dtype=np.uint8)
     return out
 
 
