@@ -7,5 +7,7 @@ HELP_MD = (
     "**Red arrow**: the interaction force F = k_s (p_wrist − p_ee), length ∝ |F|, labelled with |F|.  \n"
     "**F_cr, V_cr**: above either, the supervisor switches to *command following* (the arm follows the "
     "wrist, qd from eq. 35); below both it returns to *static positioning* (qd held).  \n"
-    "Keys: **space** play/pause, **r** reset, **→** one step. Plots: solid measured, dashed wanted."
+    "**Translucent purple arm**: the ghost (*Ghost controller*), a second controller on the same task.  \n"
+    "Keys: **space** play/pause, **r** reset, **→** one step. Plots: solid measured, dashed wanted (qd…) "
+    "or the ghost's (g1…)."
 )
