@@ -276,3 +276,37 @@ def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash):
         assert dash.loop.settings.robot == "paper-arm"
     finally:
         c.close()
+
+
+def test_model_based_gains_act_live_and_are_saved(dash, tmp_path, capsys):
+    """Through the server: choosing slotine-li shows Γ_a and K_D, moving them changes the running
+    controller's gains without a reset (same Simulation, time goes on) and the plant's servo follows
+    K_D; out-of-range values are clamped; the saved YAML carries the section and `l1arm run` runs it."""
+    from app.cli import main
+
+    c = ViserTestClient(dash.port)
+    try:
+        c.set_gui("Task", "trajectory tracking: sinusoid")
+        assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
+        dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
+                           and m.get("props", {}).get("label") == "Controller")["uuid"]  # not the folder
+        c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
+        assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li")
+        sim, t0 = dash.loop.sim, dash.loop.sim.t
+        assert dash.panel.handles["gamma_a"].visible and not dash.panel.gamma.visible
+        c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
+        c.set_gui("K_D [N m s/rad]", 8.0)
+        assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0)
+        assert dash.loop.sim is sim and sim.t > t0 and sim.engine.servo.tolist() == [-8.0]
+        assert wait_for(lambda: dash.panel.handles["gamma_a"].value == 50.0)
+        c.click("Save scenario (YAML for l1arm run)")
+        name, content = _transfer(c)
+        saved = yaml.safe_load(content)["controller"]
+        assert saved["type"] == "slotine-li" and saved["slotine_li"]["gamma_a"] == 50.0 and saved["slotine_li"]["k_d"] == 8.0
+        path = tmp_path / name
+        path.write_bytes(content)
+        capsys.readouterr()
+        assert main(["run", str(path), "--set", "duration=1.0", "--json"]) == 0
+        assert '"controller": "slotine-li"' in capsys.readouterr().out
+    finally:
+        c.close()

@@ -270,13 +270,18 @@ def test_every_robot_runs_every_task_with_its_defaults_for_30_s(robot, mode):
 
 @pytest.mark.parametrize("kind", CONTROLLER_TYPES)
 def test_every_controller_type_is_offered_with_only_its_own_gains(kind):
-    """The controller choice lists every type the scenario accepts; Γ and the regressor show only for l1,
-    and l1-pc says its adaptation rate is set by the control period, not by Γ."""
+    """The controller choice lists every type the scenario accepts; each gain shows only for the types
+    that use it (Γ and the regressor for l1 and mrac, Γ_a and K_D for slotine-li, the payload scale
+    for computed-torque), l1-pc says its adaptation rate is set by the control period, not by Γ,
+    and each type runs live."""
     app = DashboardApp(Settings(controller_type=kind), host="127.0.0.1", port=free_port(), test_mode=True)
     try:
         p = app.panel
         assert tuple(p.handles["controller_type"].options) == CONTROLLER_TYPES
-        assert p.gamma.visible == (kind == "l1") and p.handles["regressor"].visible == (kind == "l1")
+        assert p.gamma.visible == p.handles["regressor"].visible == (kind in ("l1", "mrac"))
+        assert p.handles["omega_c"].visible == (kind in ("l1", "l1-pc", "reference-system"))
+        assert p.handles["gamma_a"].visible == p.handles["k_d"].visible == (kind == "slotine-li")
+        assert p.handles["payload_scale"].visible == (kind == "computed-torque")
         if kind == "l1-pc":
             assert "not by Γ" in p.controller_note.content
         loop = headless(controller_type=kind, mode="sinusoid", log10_gamma=4.0)  # mrac diverges at 1 ms from Γ = 1e5

@@ -7,7 +7,7 @@ import pytest
 
 from app.dashboard.ghost import GhostSettings
 from app.dashboard.loop import NullView
-from app.dashboard.params import RefusedValue
+from app.dashboard.params import CONTROLLER_GAINS, GAINS_BY_TYPE, RefusedValue
 from controllers import CONTROLLER_TYPES
 from tests.test_dashboard_defects import headless, run
 from tests.viser_client import ViserTestClient, wait_for
@@ -225,14 +225,14 @@ def test_ghost_settings_refuse_values_outside_the_panel():
 
 
 def test_every_controller_type_is_offered_for_the_ghost_with_only_its_own_gains(dash):
-    """The ghost's type choice is the main one's (the controller types the CLI offers); Γ and the
-    regressor show where the main folder shows them, and the gains only while the ghost is on."""
+    """The ghost's type choice is the main one's (the controller types the CLI offers); each gain
+    shows where the main folder shows it (the gains the type uses: ``GAINS_BY_TYPE``), and the
+    gains only while the ghost is on."""
     panel, main = dash.panel.ghost, dash.panel
     assert panel.handles["controller_type"].options == main.handles["controller_type"].options
-    assert not panel.handles["omega_c"].visible
+    assert not any(panel.handles[k].visible for k in CONTROLLER_GAINS)
     for kind in main.handles["controller_type"].options:
         panel.show_for(GhostSettings(on=True, controller_type=kind))
         main.show_for(dash.loop.settings.with_(controller_type=kind))
-        assert panel.handles["log10_gamma"].visible == main.gamma.visible
-        assert panel.handles["regressor"].visible == main.handles["regressor"].visible
-        assert panel.handles["omega_c"].visible
+        for key in CONTROLLER_GAINS:
+            assert panel.handles[key].visible == main.handles[key].visible == (key in GAINS_BY_TYPE[kind]), (kind, key)

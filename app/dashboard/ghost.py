@@ -27,7 +27,7 @@ from app.sim import Simulation
 
 from .live_changes import GAIN_KEYS, apply_controller, apply_disturbances
 from .live_scenario import build_simulation
-from .params import RANGES, RefusedValue, Settings, choose, clamp, flag
+from .params import CONTROLLER_GAINS, RANGES, RefusedValue, Settings, choose, clamp, flag
 
 log = logging.getLogger("l1arm.dashboard")
 
@@ -43,6 +43,9 @@ class GhostSettings:
     log10_gamma: float = 5.0
     omega_c: float = 12.0  # [rad/s]
     regressor: str = "running-max"
+    gamma_a: float = 10.0  # Slotine–Li's Γ_a
+    k_d: float = 5.0  # [N m s/rad] Slotine–Li's K_D
+    payload_scale: float = 1.0  # computed torque's model payload / the true one
 
     def __post_init__(self):
         for name, value in self.as_dict().items():
@@ -58,8 +61,7 @@ class GhostSettings:
 
     def controller_of(self, main: Settings) -> Settings:
         """The main settings with the ghost's controller: the ghost's run is this scenario."""
-        return main.with_(controller_type=self.controller_type, log10_gamma=self.log10_gamma,
-                          omega_c=self.omega_c, regressor=self.regressor)
+        return main.with_(controller_type=self.controller_type, **{k: getattr(self, k) for k in CONTROLLER_GAINS})
 
 
 def validated(name: str, raw):
@@ -68,7 +70,7 @@ def validated(name: str, raw):
         return flag("ghost on", raw)
     if name in ("controller_type", "regressor"):
         return choose(name, raw)
-    if name in ("log10_gamma", "omega_c"):
+    if name in RANGES:
         return clamp(name, raw)
     raise RefusedValue("ghost setting", name, "one of " + " | ".join(f.name for f in fields(GhostSettings)))
 

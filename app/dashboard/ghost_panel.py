@@ -1,7 +1,7 @@
 """The "Ghost controller" folder: a second controller run beside the main one (``ghost.py``).
 
-Its widgets are the main controller folder's (type, log10 Γ, ωc, regressor; Γ and the regressor
-shown only where they apply, by the same rule) plus *Ghost on* and a note that says how the ghost
+Its widgets are the main controller folder's (type and gains, each gain shown only where the
+type uses it, by the same rule: ``params.GAINS_BY_TYPE``) plus *Ghost on* and a note that says how the ghost
 tracks or why it froze. Callbacks validate, clamp and hand over "ghost.<field>" values; a refused
 or corrected value is written back to the widget (every client), as the main panel does.
 """
@@ -9,7 +9,7 @@ or corrected value is written back to the widget (every client), as the main pan
 from __future__ import annotations
 
 from .ghost import Ghost, GhostSettings, validated
-from .params import CHOICES, CONTROLLER_NOTES, RANGES, uses_gamma
+from .params import CHOICES, CONTROLLER_GAINS, CONTROLLER_NOTES, GAIN_LABELS, RANGES, uses
 from .widget_value import take_value
 
 
@@ -32,11 +32,14 @@ class GhostPanel:
                                                     initial_value=s.controller_type),
             }
             self.type_note = gui.add_markdown(CONTROLLER_NOTES.get(s.controller_type, ""))
-            self.handles["log10_gamma"] = self._slider(gui, "Ghost log10 Γ", "log10_gamma", s.log10_gamma)
+            self.handles["log10_gamma"] = self._slider(gui, "Ghost " + GAIN_LABELS["log10_gamma"], "log10_gamma",
+                                                       s.log10_gamma)
             self.gamma_text = gui.add_markdown(f"Γ = {10.0 ** s.log10_gamma:.3g}")
-            self.handles["omega_c"] = self._slider(gui, "Ghost ωc [rad/s]", "omega_c", s.omega_c)
+            self.handles["omega_c"] = self._slider(gui, "Ghost " + GAIN_LABELS["omega_c"], "omega_c", s.omega_c)
             self.handles["regressor"] = gui.add_dropdown("Ghost regressor", options=list(CHOICES["regressor"]),
                                                          initial_value=s.regressor)
+            for key in ("gamma_a", "k_d", "payload_scale"):
+                self.handles[key] = self._slider(gui, "Ghost " + GAIN_LABELS[key], key, getattr(s, key))
             self.note = gui.add_markdown("")
         self.good = s.as_dict()
         for field, handle in self.handles.items():
@@ -76,9 +79,10 @@ class GhostPanel:
 
     def show_for(self, s: GhostSettings) -> None:
         """Γ and the regressor only where the ghost's type uses them; its gains only while it is on."""
-        gamma = s.on and uses_gamma(s.controller_type)
-        self.handles["log10_gamma"].visible = self.gamma_text.visible = self.handles["regressor"].visible = gamma
-        self.handles["omega_c"].visible = self.handles["controller_type"].visible = self.type_note.visible = s.on
+        for key in CONTROLLER_GAINS:  # the gains the ghost's type uses, while it is on
+            self.handles[key].visible = s.on and uses(s.controller_type, key)
+        self.gamma_text.visible = self.handles["log10_gamma"].visible
+        self.handles["controller_type"].visible = self.type_note.visible = s.on
         self.type_note.content = CONTROLLER_NOTES.get(s.controller_type, "")
         self.gamma_text.content = f"Γ = {10.0 ** s.log10_gamma:.3g}"
 

@@ -8,16 +8,17 @@ from __future__ import annotations
 
 from app.sim import Simulation
 
-from .params import Settings
+from .live_scenario import controller_values
+from .params import CONTROLLER_GAINS, Settings
 
-GAIN_KEYS = frozenset({"log10_gamma", "omega_c", "regressor"})
+GAIN_KEYS = frozenset(CONTROLLER_GAINS)
 
 
 def apply_controller(sim: Simulation, s: Settings, changed: set[str]) -> None:
     """The controller's gains and type from ``s`` where ``changed`` names them (a new type starts
     from r̂ = r; the run goes on)."""
     if changed & GAIN_KEYS:
-        sim.set_controller_config(sim.config.replace(gamma=s.gamma, omega_c=s.omega_c, regressor=s.regressor))
+        sim.set_controller_config(sim.config.replace(**controller_values(sim.config, s)))
     if "controller_type" in changed:
         sim.set_controller_type(s.controller_type)
 

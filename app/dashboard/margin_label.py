@@ -14,7 +14,7 @@ from viser._messages import GuiSliderMark  # viser 1.1.1 has no public setter fo
 
 from .margin import MarginState
 from .margin_job import MarginJob
-from .params import RANGES, Settings
+from .params import GAINS_BY_TYPE, RANGES, Settings, has_payload, uses
 
 MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task without the drag: the wrist held where it attaches",
                 "switching": "the scripted switching run"}
@@ -30,12 +30,16 @@ def gamma_text(gamma: float) -> str:
 def settings_text(job: MarginJob) -> str:
     """The settings and search a margin is for: "Γ = 1e5, ωc = 12, l1, sinusoid, 30 s horizon"."""
     s: Settings = job.settings
-    parts = [f"Γ = {gamma_text(s.gamma)}", f"ωc = {s.omega_c:g}", s.controller_type,
-             f"step α = {s.alpha:g} rad" if s.mode == "step" else MODE_PHRASES[s.mode]]
+    gains = {"log10_gamma": f"Γ = {gamma_text(s.gamma)}", "omega_c": f"ωc = {s.omega_c:g}",
+             "gamma_a": f"Γ_a = {s.gamma_a:g}", "k_d": f"K_D = {s.k_d:g}",
+             "payload_scale": f"model payload ×{s.payload_scale:g}" if has_payload(s.robot) else "",
+             "regressor": f"regressor {s.regressor}" if s.regressor != Settings.regressor else ""}
+    parts = [gains[g] for g in GAINS_BY_TYPE[s.controller_type] if g != "regressor"]
+    parts += [s.controller_type, f"step α = {s.alpha:g} rad" if s.mode == "step" else MODE_PHRASES[s.mode]]
     if s.robot != "paper-arm":
         parts.append(s.robot)
-    if s.regressor != Settings.regressor:
-        parts.append(f"regressor {s.regressor}")
+    if uses(s.controller_type, "regressor"):
+        parts.append(gains["regressor"])
     if s.noise:
         parts.append(f"noise {s.noise:g} rad/s")
     if s.base_motion:

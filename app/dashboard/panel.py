@@ -13,7 +13,7 @@ from robots import robot_names
 from .ghost_panel import GhostPanel
 from .help import HELP_MD
 from .params import (CHOICES, CONTROLLER_NOTES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, Settings,
-                     choose, clamp, flag, uses_gamma)
+                     choose, clamp, flag, uses, has_payload, CONTROLLER_GAINS, GAIN_LABELS)
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
 
@@ -65,11 +65,13 @@ class Panel:
                                                           initial_value=settings.controller_type),
                       settings.controller_type)
             self.controller_note = gui.add_markdown(CONTROLLER_NOTES.get(settings.controller_type, ""))
-            self.gamma = self._slider("log10 Γ", "log10_gamma", settings.log10_gamma)
+            self.gamma = self._slider(GAIN_LABELS["log10_gamma"], "log10_gamma", settings.log10_gamma)
             self.gamma_text = gui.add_markdown(self._gamma_md(settings.log10_gamma))
-            self._slider("ωc [rad/s]", "omega_c", settings.omega_c)
+            self._slider(GAIN_LABELS["omega_c"], "omega_c", settings.omega_c)
             self._add("regressor", gui.add_dropdown("Regressor", options=list(CHOICES["regressor"]),
                                                     initial_value=settings.regressor), settings.regressor)
+            for key in ("gamma_a", "k_d", "payload_scale"):
+                self._slider(GAIN_LABELS[key], key, getattr(settings, key))
         self.ghost = GhostPanel(server, inbox, self._notify_refused)  # its own folder, right after the controller's
         with gui.add_folder("Disturbances"):
             self.delay = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
@@ -184,7 +186,9 @@ class Panel:
     def show_for(self, s: Settings) -> None:
         """Show only the controls that act in the chosen task."""
         self.alpha.visible = s.mode == "step"
-        self.gamma.visible = self.gamma_text.visible = self.handles["regressor"].visible = uses_gamma(s.controller_type)
+        for key in CONTROLLER_GAINS:  # only the gains the chosen type uses
+            self.handles[key].visible = uses(s.controller_type, key) and (key != "payload_scale" or has_payload(s.robot))
+        self.gamma_text.visible = self.gamma.visible
         self.controller_note.content = CONTROLLER_NOTES.get(s.controller_type, "")
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"

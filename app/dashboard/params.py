@@ -12,7 +12,7 @@ from dataclasses import dataclass, fields, replace
 from app.config import DELAY_TARGETS
 from app.errors import AppError, quoted
 from controllers import CONTROLLER_TYPES, REGRESSORS
-from robots import robot_names
+from robots import load_catalog, robot_names
 
 MODES = ("drag", "step", "sinusoid", "switching")
 MODE_LABELS = {
@@ -38,6 +38,9 @@ RANGES: dict[str, Range] = {
     "f_cr": Range(0.0, 1.0, 0.005),  # [N]
     "v_cr": Range(0.0, 1.0, 0.005),  # [m/s]
     "alpha": Range(-2.0, 2.0, 0.1),  # [rad]
+    "gamma_a": Range(0.0, 50.0, 0.5),  # Slotine–Li's Γ_a (0: no adaptation); 500 diverges at 1 ms
+    "k_d": Range(0.5, 20.0, 0.5),  # [N m s/rad] Slotine–Li's K_D
+    "payload_scale": Range(0.5, 1.5, 0.05),  # computed torque's model payload / the true one
 }
 #: speed = simulated seconds per wall second, chosen by its label
 SPEEDS: dict[str, float] = {"×1/8": 0.125, "×1/4": 0.25, "×1/2": 0.5, "×1": 1.0, "×2": 2.0, "×4": 4.0, "×8": 8.0}
@@ -60,15 +63,40 @@ CONTROLLER_NOTES = {
     "l1": "",
     "l1-pc": "*l1-pc*: σ̂ is recomputed every control period from r̃ (piecewise-constant law): "
              "its adaptation rate is set by the period, not by Γ.",
+    "mrac": "*mrac*: L1's predictor and adaptation with u = η̂ (no C(s)); at Γ ≥ 1e5 it diverges at 1 ms.",
+    "slotine-li": "*slotine-li*: τ = Y â − K_D s with Pinocchio's regressor Y; â learns from 0 (Γ_a).",
+    "computed-torque": "*computed-torque*: τ = rnea(q, q̇, q̈d − Λ ė + A_m r) with the model; "
+                       "payload scale ≠ 1 gives the model a wrong payload (paper arm only).",
     "pd": "*pd*: u = 0, the torque is A_m r alone.",
     "reference-system": "*reference-system*: η = the true f (the Γ → ∞ limit of L1).",
 }
 
+#: the controller gains a panel can set, and which of them each type uses (the folder shows only those)
+CONTROLLER_GAINS = ("log10_gamma", "omega_c", "regressor", "gamma_a", "k_d", "payload_scale")
+GAINS_BY_TYPE: dict[str, tuple[str, ...]] = {
+    "l1": ("log10_gamma", "omega_c", "regressor"),
+    "l1-pc": ("omega_c",),  # its rate is set by the control period
+    "mrac": ("log10_gamma", "regressor"),  # u = η̂: no C(s)
+    "slotine-li": ("gamma_a", "k_d"),
+    "computed-torque": ("payload_scale",),
+    "pd": (),
+    "reference-system": ("omega_c",),
+}
 
-def uses_gamma(controller_type: str) -> bool:
-    """Whether a controller folder shows Γ and the regressor for this type (l1-pc's rate is set by the
-    control period; pd and reference-system have none)."""
-    return controller_type == "l1"
+
+#: the gain sliders' labels (the ghost's folder prefixes "Ghost ")
+GAIN_LABELS = {"log10_gamma": "log10 Γ", "omega_c": "ωc [rad/s]", "gamma_a": "Γ_a (adaptation gain)",
+               "k_d": "K_D [N m s/rad]", "payload_scale": "Model payload × (1: exact)"}
+
+
+def uses(controller_type: str, gain: str) -> bool:
+    """Whether a controller folder shows ``gain`` for this type (``GAINS_BY_TYPE``)."""
+    return gain in GAINS_BY_TYPE.get(controller_type, ())
+
+
+def has_payload(robot: str) -> bool:
+    """Whether the catalog robot has a payload a model can get wrong (the paper arm's tip mass)."""
+    return load_catalog().get(robot, {}).get("source") == "builtin:paper-arm"  # unknown: refused elsewhere
 
 
 class RefusedValue(AppError):
@@ -124,6 +152,9 @@ class Settings:
     alpha: float = 1.0
     paper_rule: bool = False  # True: the paper's switching rule (no hysteresis, no dwell)
     speed: float = 1.0
+    gamma_a: float = 10.0  # Slotine–Li's Γ_a (controllers.SlotineLiGains' default)
+    k_d: float = 5.0  # [N m s/rad] Slotine–Li's K_D
+    payload_scale: float = 1.0  # computed torque's model payload / the true one
 
     def with_(self, **changes) -> "Settings":
         return replace(self, **changes)
