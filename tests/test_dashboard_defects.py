@@ -289,3 +289,12 @@ def test_every_controller_type_is_offered_with_only_its_own_gains(kind):
         assert loop.sim.status == "ok" and loop.sim.controller.kind == kind
     finally:
         app.stop()
+
+
+def test_every_controller_type_names_the_gains_it_uses():
+    """GAINS_BY_TYPE covers exactly the controller types, names only gains the panel has, and every
+    type has a note or is l1 (the panel says what the chosen type does)."""
+    from app.dashboard.params import CONTROLLER_GAINS, CONTROLLER_NOTES, GAINS_BY_TYPE
+    assert set(GAINS_BY_TYPE) == set(CONTROLLER_TYPES) == set(CONTROLLER_NOTES)
+    assert all(set(g) <= set(CONTROLLER_GAINS) for g in GAINS_BY_TYPE.values())
+    assert all(CONTROLLER_NOTES[k] for k in CONTROLLER_TYPES if k != "l1")
