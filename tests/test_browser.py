@@ -208,7 +208,7 @@ def test_the_ghost_is_drawn_translucent_beside_the_arm_and_real_time_holds(brows
     app, page = browser_page
     loop = app.loop
     before = _purple_pixels(page)
-    page.get_by_text("Ghost controller", exact=True).click()
+    page.get_by_text("Ghost controller", exact=True).first.click()  # the folder (the Help text names it too)
     page.get_by_text("Ghost on", exact=True).click()
     assert wait_for(lambda: loop.ghost.running and app.scene.ghost_arm.shown, timeout=10)
     arm = app.scene.ghost_arm._vis

@@ -47,7 +47,7 @@ def test_critical_delay_json(capsys):
     (["run", "step", "--set", "controller.gamma=-5"], "'controller.gamma': expected a finite number >= 0"),
     (["run", "step", "--set", "delay.seconds=-0.1"], "'delay.seconds': expected a number >= 0"),
     (["run", "step", "--set", "controller.zeta=0"], "'controller.zeta': expected a finite number > 0"),
-    (["run", "step", "--set", "controller.type=mpc"], "expected one of l1 | l1-pc | mrac | pd | reference-system"),
+    (["run", "step", "--set", "controller.type=mpc"], "expected one of l1 | l1-pc | mrac | slotine-li | computed-torque | pd | reference-system"),
     (["run", "step", "--set", "delay.applies_to=half"], "expected one of adaptive | total"),
     (["run", "step", "--set", "noise"], "expected KEY=VALUE"),
     (["critical-delay", "sinusoid", "--resolution", "0"], "--resolution: expected a finite number > 0"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import typing
 import builtins
 import importlib
 from pathlib import Path
@@ -34,6 +35,8 @@ def _raised_classes():
                     cls = getattr(getattr(module, func.value.id), func.attr)
                 else:
                     continue
+                if not isinstance(cls, type):  # a factory of the exception: its annotated return type
+                    cls = typing.get_type_hints(cls).get("return")
                 yield f"{module.__name__}:{node.lineno}", cls
 
 
@@ -41,7 +44,8 @@ def test_every_exception_the_app_raises_is_an_app_error():
     """Each ``raise SomeError(...)`` under app/ raises a subclass of AppError."""
     found = list(_raised_classes())
     assert len(found) > 20  # the scan sees the raises
-    wrong = [(where, cls.__name__) for where, cls in found if cls not in CONVERTED and not issubclass(cls, AppError)]
+    wrong = [(where, getattr(cls, "__name__", cls)) for where, cls in found
+             if cls not in CONVERTED and not (isinstance(cls, type) and issubclass(cls, AppError))]
     assert wrong == []
 
 
