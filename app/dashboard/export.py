@@ -31,7 +31,8 @@ def saved_scenario(settings: Settings, builtin_duration: float) -> Scenario:
     duration = builtin_duration if builtin_duration <= OPEN_ENDED_S else SAVED_DURATION_S
     sc = scenario_for(settings)
     return dataclasses.replace(sc, name=f"dashboard-{settings.mode}-{settings.robot}", duration=duration,
-                               description=f"saved from the l1arm dashboard ({sc.description})"[:400])
+                               description=(f"saved from the l1arm dashboard (sim.dt = {sc.sim.dt * 1e3:g} ms, the "
+                                            f"dashboard's; the built-in {settings.mode} scenario: {sc.description})")[:400])
 
 
 def scenario_yaml(scenario: Scenario) -> str:

@@ -77,7 +77,8 @@ def margin_text(state: MarginState, now: float) -> str:
     if math.isinf(state.unbounded_min_s):
         return f"delay margin > {top_ms:.0f} ms: bounded at every delay tried ({about}; computed {age})"
     return (f"delay margin ≈ {state.bounded_max_s * 1e3:.0f} ms ({about}; computed {age}); "
-            f"delays past it diverge within the horizon")
+            f"a delay in force from the start diverges past it within the horizon (raised mid-run, one can "
+            f"diverge a little below it)")
 
 
 def margin_marks(state: MarginState) -> tuple[tuple[float, str], ...]:

@@ -63,7 +63,8 @@ CONTROLLER_NOTES = {
     "l1": "",
     "l1-pc": "*l1-pc*: σ̂ is recomputed every control period from r̃ (piecewise-constant law): "
              "its adaptation rate is set by the period, not by Γ.",
-    "mrac": "*mrac*: L1's predictor and adaptation with u = η̂ (no C(s)); at Γ ≥ 1e5 it diverges at 1 ms.",
+    "mrac": "*mrac*: L1's predictor and adaptation with u = η̂ (no C(s)); started at Γ ≥ 1e5 (Reset) it "
+            "diverges within 0.1 s at the 1 ms period.",
     "slotine-li": "*slotine-li*: τ = Y â − K_D s with Pinocchio's regressor Y; â learns from 0 (Γ_a).",
     "computed-torque": "*computed-torque*: τ = rnea(q, q̇, q̈d − Λ ė + A_m r) with the model; "
                        "payload scale ≠ 1 gives the model a wrong payload (paper arm only).",

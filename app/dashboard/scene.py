@@ -36,7 +36,7 @@ def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, 
     side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
     look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
     direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
-    pos = look + 2.3 * reach * direction / np.linalg.norm(direction)
+    pos = look + 3.2 * reach * direction / np.linalg.norm(direction)  # the whole reach sphere between the panels
     return tuple(pos.tolist()), tuple(look.tolist())
 
 

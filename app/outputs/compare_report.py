@@ -62,6 +62,8 @@ def format_table(rows: list[dict]) -> str:
     names = "".join(f"{name:<{width}}" for _, name, width, _ in cols).rstrip()
     lines = [title, _group_line(cols), names, "-" * len(names)]
     lines += ["".join(f"{cells[k]:<{width}}" for _, _, width, cells in cols).rstrip() for k in range(len(rows))]
+    if any(r["status"] != "ok" for r in rows):
+        lines.append("(a diverged run's figures cover only its run up to the divergence: not comparable with the others)")
     return "\n".join(lines)
 
 
