@@ -183,8 +183,11 @@ def test_interrupted_write_leaves_previous_file(tmp_path):
 def test_sigint_during_run_exits_130_with_one_line(tmp_path):
     """Ctrl-C during `run --out` exits 130 with one line saying what was written; no partial file."""
     out = tmp_path / "out"
+    # as from a terminal: Ctrl-C's default action (a job started in the background of a
+    # non-interactive shell, e.g. `nohup ./.ci/run &`, inherits SIGINT ignored, and would keep it)
     proc = subprocess.Popen([sys.executable, "-m", "app.cli", "run", "sinusoid", "--set", "duration=60",
-                             "--out", str(out)], stderr=subprocess.PIPE, text=True)
+                             "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 30
     while not out.exists() and time.time() < deadline:  # --out is checked (created) before the run
         time.sleep(0.05)
