@@ -41,8 +41,9 @@ def _rss_mb() -> float:
 @pytest.mark.soak
 def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
     """Drag mode with the ghost on, random input ~20/s (values out of range, NaN, inf, wrong types, drags,
-    buttons, ghost types and gains, the ghost rarely off and on) and a rare task change: no exception in the
-    simulation thread or the ghost, the server serves, the ghost runs at the end, RSS grows less than the bound."""
+    buttons, ghost types and gains, the ghost rarely off and on) and a rare task change, the margin worker
+    cancelled and restarted by the changes: no exception in the simulation thread or the ghost, the server
+    serves, the ghost runs at the end, the margin searches ran, RSS grows less than the bound."""
     rng = random.Random(0)
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True).start()
     c = ViserTestClient(app.port)
@@ -91,6 +92,7 @@ def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
         rss_end = _rss_mb()
         print(f"soak {SOAK_SECONDS:.0f} s, {actions} actions: RSS {rss_warm:.1f} MB after warm-up, {rss_end:.1f} MB at the end")
         assert app.loop.errors == 0 and app.loop.ghost.errors == 0
+        assert app.margin.started >= 2  # the worker process was started, and restarted by the flood
         assert actions > 10 * SOAK_SECONDS
         d = ViserTestClient(app.port)  # the server still serves a fresh client, and Reset still recovers the run
         d.until(lambda m: m.get("type") == "ReplayDoneMessage")
