@@ -180,10 +180,15 @@ def test_refused_values_are_written_back_to_every_widget(dash):
         assert dash.panel.handles["base_motion"].value is False and dash.loop.settings.base_motion is False
         assert wait_for(lambda: dash.loop.sim.mode == "static", timeout=15)
         good = np.array(dash.scene.gizmo.position)
+
+        def gizmo_back() -> bool:  # viser stores a malformed pose as it came until the callback replaces the gizmo
+            shown = np.asarray(dash.scene.gizmo.position, dtype=float).reshape(-1)
+            return shown.shape == (3,) and np.allclose(shown, good)
+
         for bad in ((math.nan, 0.0, 0.0), (0.1, 0.2, 0.3, 0.4)):
             a.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target", "wxyz": (1.0, 0.0, 0.0, 0.0),
                     "position": bad, "owner": ""})
-            assert wait_for(lambda: np.allclose(np.asarray(dash.scene.gizmo.position, dtype=float), good))
+            assert wait_for(gizmo_back)
         assert np.all(np.isfinite(dash.loop.sim.wrist_position()))
     finally:
         a.close()
