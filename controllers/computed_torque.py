@@ -28,6 +28,7 @@ class ComputedTorqueBatch(ModelBasedBatch):
 
     def __init__(self, configs: Sequence[L1Config], n: int, dt: float, dynamics: DynamicsSource):
         self._models: list = [None] * len(configs)
+        self._gains = np.zeros((len(configs), 2))  # per run: lam, a_m (read every step: kept, not rebuilt)
         super().__init__(configs, n, dt, dynamics)
         for k, c in enumerate(configs):
             self.set_config(k, c)
@@ -39,17 +40,21 @@ class ComputedTorqueBatch(ModelBasedBatch):
     def set_config(self, k: int, config: L1Config) -> None:
         super().set_config(k, config)
         self._models[k] = self._dynamics(config.computed_torque.payload_scale)
+        self._gains[k] = (config.lam, config.a_m)
+        groups: dict[int, list] = {}
+        for run, model in enumerate(self._models):
+            if model is not None:
+                groups.setdefault(id(model), [model, []])[1].append(run)
+        self._groups = [(model, np.array(runs)) for model, runs in groups.values()]  # runs sharing one model
 
     def step(self, r, *, u_pred=None, f_true=None, active=None, joint: JointState | None = None):
         joint = self._joint(joint)
-        lam = np.array([c.lam for c in self.configs])[:, None]
-        a_m = np.array([c.a_m for c in self.configs])[:, None]
+        lam, a_m = self._gains[:, :1], self._gains[:, 1:]
         a_ref = joint.qd_ddot - lam * (joint.v - joint.qd_dot) + a_m * r
+        tau = np.zeros((self.B, self.n))
+        for model, runs in self._groups:  # runs that share a model: one call
+            sel = runs if active is None else runs[active[runs]]
+            if sel.size:
+                tau[sel] = model.inverse_dynamics(joint.q[sel], joint.v[sel], a_ref[sel])
         rows = np.arange(self.B) if active is None else np.flatnonzero(active)
-        tau = np.empty((rows.size, self.n))
-        for model in {id(m): m for m in self._models}.values():  # runs that share a model: one call
-            mine = np.array([self._models[k] is model for k in rows], dtype=bool)
-            if mine.any():
-                sel = rows[mine]
-                tau[mine] = model.inverse_dynamics(joint.q[sel], joint.v[sel], a_ref[sel])
-        return self._hold(tau, rows)
+        return self._hold(tau[rows], rows)
