@@ -2,7 +2,7 @@
 
 from .errors import ControllerError, InvalidParameter
 from .filters import FilteredDerivative, FirstOrderLowPass, SecondOrderLowPass, zoh_discretize
-from .l1_config import CONTROLLER_TYPES, MODEL_BASED, REGRESSORS, L1Config
+from .controller_config import CONTROLLER_TYPES, MODEL_BASED, REGRESSORS, ControllerConfig
 from .model_gains import ComputedTorqueGains, SlotineLiGains
 from .dynamics_model import DynamicsModel, JointState
 from .computed_torque import ComputedTorqueBatch
@@ -21,7 +21,7 @@ from .switching import FOLLOW, STATIC, Supervisor, Switch
 __all__ = [
     "FOLLOW", "STATIC", "ReferenceGenerator", "damped_pseudoinverse", "Supervisor", "Switch", "WristEstimator",
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControlInput", "ControllerError", "FilteredDerivative",
-    "FirstOrderLowPass", "InvalidParameter", "JointController", "L1Config", "L1Controller", "L1State", "PDController",
+    "FirstOrderLowPass", "InvalidParameter", "JointController", "ControllerConfig", "L1Controller", "L1State", "PDController",
     "ReferenceSystemController", "SecondOrderLowPass", "make_controller", "projection",
     "L1Batch", "MRACBatch", "MRACController", "make_batch_controller", "BatchSinusoidReference",
     "zoh_discretize", "MODEL_BASED", "ComputedTorqueGains", "SlotineLiGains", "DynamicsModel", "JointState",

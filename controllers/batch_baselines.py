@@ -9,7 +9,7 @@ import numpy as np
 
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 
 
 class BaselineBatch:
@@ -19,9 +19,9 @@ class BaselineBatch:
     needs_true_f = False
     needs_model = False  # True: the constructor takes ``dynamics`` and step reads ``joint`` (a JointState)
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float):
         if not configs:
-            raise InvalidParameter("configs", configs, "at least one L1Config")
+            raise InvalidParameter("configs", configs, "at least one ControllerConfig")
         self.B, self.n, self.dt = len(configs), int(n), float(dt)
         self.configs = list(configs)
         self.rho = np.zeros(self.B)
@@ -35,7 +35,7 @@ class BaselineBatch:
     def reinit_predictor(self, k: int, r) -> None:
         """No predictor to re-initialise."""
 
-    def set_config(self, k: int, config: L1Config) -> None:
+    def set_config(self, k: int, config: ControllerConfig) -> None:
         self.configs[k] = config
 
     def eta_hat(self) -> np.ndarray:
@@ -62,7 +62,7 @@ class ReferenceBatch(BaselineBatch):
     kind = "reference-system"
     needs_true_f = True
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float):
         self._Ad = np.zeros((len(configs), 2, 2))
         self._Bd = np.zeros((len(configs), 2))
         self._x = np.zeros((len(configs), 2, int(n)))  # C(s)'s state (u, u̇) per run
@@ -77,7 +77,7 @@ class ReferenceBatch(BaselineBatch):
     def u_now(self) -> np.ndarray:
         return self._x[:, 0].copy()
 
-    def set_config(self, k: int, config: L1Config) -> None:
+    def set_config(self, k: int, config: ControllerConfig) -> None:
         super().set_config(k, config)  # C(s)'s state carries over: only its dynamics change
         self._Ad[k], self._Bd[k] = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, 1).transition
 

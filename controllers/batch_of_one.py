@@ -6,7 +6,7 @@ import numpy as np
 
 from .errors import InvalidParameter
 from .interface import ControlInput, JointController, frozen
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 
 
 class BatchOfOne(JointController):
@@ -14,7 +14,7 @@ class BatchOfOne(JointController):
 
     batch_class: type
 
-    def __init__(self, config: L1Config, n: int, dt: float):
+    def __init__(self, config: ControllerConfig, n: int, dt: float):
         self._batch = self.batch_class([config], n, dt)
         super().__init__(config, n, dt)
 
@@ -22,7 +22,7 @@ class BatchOfOne(JointController):
         super().reset(r0)
         self._batch.reset(np.asarray(r0, dtype=float).reshape(1, self.n))
 
-    def set_config(self, config: L1Config) -> None:
+    def set_config(self, config: ControllerConfig) -> None:
         super().set_config(config)
         self._batch.set_config(0, config)
 

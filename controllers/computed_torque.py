@@ -19,14 +19,14 @@ from typing import Sequence
 import numpy as np
 
 from .dynamics_model import DynamicsSource, JointState
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 from .model_based import ModelBasedBatch
 
 
 class ComputedTorqueBatch(ModelBasedBatch):
     kind = "computed-torque"
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float, dynamics: DynamicsSource):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float, dynamics: DynamicsSource):
         self._models: list = [None] * len(configs)
         self._gains = np.zeros((len(configs), 2))  # per run: lam, a_m (read every step: kept, not rebuilt)
         super().__init__(configs, n, dt, dynamics)
@@ -37,7 +37,7 @@ class ComputedTorqueBatch(ModelBasedBatch):
         """No torque-level gain on r: the law computes the whole torque (u_T = u)."""
         return np.zeros(self.B)
 
-    def set_config(self, k: int, config: L1Config) -> None:
+    def set_config(self, k: int, config: ControllerConfig) -> None:
         super().set_config(k, config)
         self._models[k] = self._dynamics(config.computed_torque.payload_scale)
         self._gains[k] = (config.lam, config.a_m)

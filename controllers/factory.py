@@ -10,7 +10,7 @@ from .computed_torque import ComputedTorqueBatch
 from .dynamics_model import DynamicsSource
 from .errors import InvalidParameter
 from .interface import JointController
-from .l1_config import CONTROLLER_TYPES, L1Config
+from .controller_config import CONTROLLER_TYPES, ControllerConfig
 from .l1_batch import L1Batch
 from .l1_pc_batch import L1PCBatch, L1PCController
 from .l1_sampled import L1Controller
@@ -21,7 +21,7 @@ _CLASSES = {"l1": L1Controller, "l1-pc": L1PCController, "mrac": MRACController,
             "reference-system": ReferenceSystemController}
 
 
-def make_controller(kind: str, config: L1Config, n: int, dt: float) -> JointController:
+def make_controller(kind: str, config: ControllerConfig, n: int, dt: float) -> JointController:
     """A single-run controller of a model-free type (the model-based ones run batched: ``make_batch_controller``)."""
     if kind not in _CLASSES:
         raise InvalidParameter("controller.type", kind, " | ".join(_CLASSES) + " (a single-run, model-free type)")
@@ -32,7 +32,7 @@ _BATCH_CLASSES = {"l1": L1Batch, "l1-pc": L1PCBatch, "mrac": MRACBatch, "slotine
                   "computed-torque": ComputedTorqueBatch, "pd": PDBatch, "reference-system": ReferenceBatch}
 
 
-def make_batch_controller(kind: str, configs: Sequence[L1Config], n: int, dt: float,
+def make_batch_controller(kind: str, configs: Sequence[ControllerConfig], n: int, dt: float,
                           dynamics: DynamicsSource | None = None):
     """B runs of one controller type in lockstep, each with its own parameters. ``dynamics``: the
     model source the model-based types need (``controllers.dynamics_model``); the others ignore it."""

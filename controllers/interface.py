@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidParameter, check_positive
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 
 
 def frozen(a: np.ndarray) -> np.ndarray:
@@ -48,7 +48,7 @@ class JointController(abc.ABC):
     kind = "base"
     needs_true_f: bool = False  # True: step reads ControlInput.f_true, which the caller must supply
 
-    def __init__(self, config: L1Config, n: int, dt: float):
+    def __init__(self, config: ControllerConfig, n: int, dt: float):
         if int(n) < 1:
             raise InvalidParameter("n", n, "at least one joint")
         self.config = config
@@ -67,7 +67,7 @@ class JointController(abc.ABC):
     def reinit_predictor(self, r) -> None:
         """Set r̂ = r (a switch to static positioning makes r jump; r̃ must not)."""
 
-    def set_config(self, config: L1Config) -> None:
+    def set_config(self, config: ControllerConfig) -> None:
         """Change parameters live, keeping the estimates and filter state."""
         self.config = config
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 from .projection import projection
 
 # rows of the stacked state x = [r̂; θ̂; σ̂; u; u̇] that the closed-form map acts on
@@ -57,9 +57,9 @@ def _scale(projected: np.ndarray, y: np.ndarray) -> np.ndarray:
 class L1Batch:
     """The sampled L1 law for B runs of n joints; ``step(r, u_pred)`` advances every active run."""
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float):
         if not configs:
-            raise InvalidParameter("configs", configs, "at least one L1Config")
+            raise InvalidParameter("configs", configs, "at least one ControllerConfig")
         self.B, self.n, self.dt = len(configs), int(n), float(dt)
         self.configs = list(configs)
         for name in ("gp", "alpha", "a_m", "inner", "theta_bound", "sigma_bound", "epsilon"):
@@ -77,7 +77,7 @@ class L1Batch:
         self.reset(np.zeros((self.B, self.n)))
 
     # -- parameters -----------------------------------------------------------------------------
-    def _derive(self, k: int, c: L1Config) -> None:
+    def _derive(self, k: int, c: ControllerConfig) -> None:
         self._gp[k] = c.gamma * c.p
         self._alpha[k] = c.a_m - c.predictor_gain  # the prediction error's pole [1/s]
         self._a_m[k] = c.a_m
@@ -90,7 +90,7 @@ class L1Batch:
         self._Ad[k], self._Bd[k] = SecondOrderLowPass(c.omega_c, c.zeta, self.dt, 1).transition
         self._rho_built[k] = np.nan
 
-    def set_config(self, k: int, config: L1Config) -> None:
+    def set_config(self, k: int, config: ControllerConfig) -> None:
         """Change run k's parameters live; its estimates and C(s)'s state (u, u̇) carry over."""
         self.configs[k] = config
         self._derive(k, config)

@@ -26,7 +26,7 @@ import numpy as np
 
 from .batch_of_one import BatchOfOne
 from .l1_batch import R, SG, U, UD, L1Batch
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 
 
 class L1PCBatch(L1Batch):
@@ -34,7 +34,7 @@ class L1PCBatch(L1Batch):
 
     kind = "l1-pc"
 
-    def _derive(self, k: int, c: L1Config) -> None:
+    def _derive(self, k: int, c: ControllerConfig) -> None:
         super()._derive(k, c)
         if not hasattr(self, "_pc"):
             self._pc = np.zeros((self.B, 4))  # per run: e^{αT}, φ = (e^{αT} − 1)/α, Φ⁻¹ e^{αT}, a_m − α

@@ -16,7 +16,7 @@ import numpy as np
 from .errors import InvalidParameter
 from .interface import ControlInput, JointController, frozen
 from .l1_batch import L1Batch
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 from .l1_law import estimate
 
 
@@ -78,7 +78,7 @@ class L1Controller(JointController):
 
     kind = "l1"
 
-    def __init__(self, config: L1Config, n: int, dt: float):
+    def __init__(self, config: ControllerConfig, n: int, dt: float):
         self._batch = L1Batch([config], n, dt)
         super().__init__(config, n, dt)
 
@@ -103,7 +103,7 @@ class L1Controller(JointController):
         self._batch.x[0] = state.stacked()
         self._batch.rho[0] = state.rho
 
-    def set_config(self, config: L1Config) -> None:
+    def set_config(self, config: ControllerConfig) -> None:
         super().set_config(config)
         self._batch.set_config(0, config)  # C(s)'s state (u, u̇) carries over: only the dynamics change
 

@@ -21,7 +21,7 @@ import numpy as np
 from .batch_baselines import BaselineBatch
 from .dynamics_model import DynamicsSource, JointState
 from .errors import InvalidParameter
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 
 
 class ModelBasedBatch(BaselineBatch):
@@ -29,7 +29,7 @@ class ModelBasedBatch(BaselineBatch):
 
     needs_model = True
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float, dynamics: DynamicsSource):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float, dynamics: DynamicsSource):
         self._dynamics = dynamics
         self._u = np.zeros((len(configs), int(n)))  # the torque last returned, per run
         self._held = np.zeros(len(configs), dtype=bool)  # runs with a previous sample to ramp from

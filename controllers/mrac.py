@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .l1_batch import L1Batch
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 from .l1_sampled import L1Controller
 
 
@@ -24,7 +24,7 @@ class MRACBatch(L1Batch):
 
     kind = "mrac"
 
-    def _derive(self, k: int, c: L1Config) -> None:
+    def _derive(self, k: int, c: ControllerConfig) -> None:
         super()._derive(k, c)
         self._Ad[k] = 0.0  # C(s)'s own dynamics: none
         self._Bd[k] = np.array([1.0, 0.0])  # u⁺ = η̂⁺, u̇⁺ = 0 (u held over the sample)
@@ -35,7 +35,7 @@ class MRACController(L1Controller):
 
     kind = "mrac"
 
-    def __init__(self, config: L1Config, n: int, dt: float):
+    def __init__(self, config: ControllerConfig, n: int, dt: float):
         super().__init__(config, n, dt)  # validates n and dt
         self._batch = MRACBatch([config], self.n, self.dt)
         self.reset(np.zeros(self.n))

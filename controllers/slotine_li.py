@@ -23,14 +23,14 @@ from typing import Sequence
 import numpy as np
 
 from .dynamics_model import DynamicsSource, JointState
-from .l1_config import L1Config
+from .controller_config import ControllerConfig
 from .model_based import ModelBasedBatch
 
 
 class SlotineLiBatch(ModelBasedBatch):
     kind = "slotine-li"
 
-    def __init__(self, configs: Sequence[L1Config], n: int, dt: float, dynamics: DynamicsSource):
+    def __init__(self, configs: Sequence[ControllerConfig], n: int, dt: float, dynamics: DynamicsSource):
         self.model = dynamics(1.0)  # the exact regressor structure; θ_true only for â(0)
         self.theta_true = np.array(self.model.parameters, dtype=float)
         self.theta_hat = np.zeros((len(configs), self.model.n_parameters))
@@ -45,7 +45,7 @@ class SlotineLiBatch(ModelBasedBatch):
         fraction = np.array([c.slotine_li.initial_fraction for c in self.configs])[runs]
         self.theta_hat[runs] = np.multiply.outer(fraction, self.theta_true)
 
-    def set_config(self, k: int, config: L1Config) -> None:
+    def set_config(self, k: int, config: ControllerConfig) -> None:
         """New gains for run k; the estimate â carries over."""
         super().set_config(k, config)
         g = config.slotine_li

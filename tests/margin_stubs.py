@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import time
 
-from app.dashboard.margin_job import MarginJob
+from app.dashboard.margin.job import MarginJob
 from app.dashboard.params import Settings
 
 #: cheap searches through the dashboard's own code path: 3 s horizon, coarse resolution (a real boundary inside)

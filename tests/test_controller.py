@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from controllers import (CONTROLLER_TYPES, MODEL_BASED, ControlInput, InvalidParameter, L1Config, L1Controller, L1State,
+from controllers import (CONTROLLER_TYPES, MODEL_BASED, ControlInput, InvalidParameter, ControllerConfig, L1Controller, L1State,
                          SecondOrderLowPass, make_controller, projection)
 from controllers.l1_law import adaptation_rates, estimate, filter_rate, predictor_rate
 
@@ -81,7 +81,7 @@ def _state(r_hat, theta, sigma, u, u_dot=0.0, rho=0.0):
 @pytest.mark.parametrize("rho_r", [0.1, 1.0, 12.0])
 def test_predictor_and_adaptation_are_exact_over_a_sample(rho_r):
     """One controller sample equals a fine RK4 integration of eqs. 12–14 with the inputs held."""
-    cfg = L1Config(regressor="instantaneous")
+    cfg = ControllerConfig(regressor="instantaneous")
     ctrl = L1Controller(cfg, 1, 0.001)
     ctrl.state = _state(0.3, 0.2, -0.4, 0.7)  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
     u = ctrl.step(ControlInput(np.array([rho_r])))
@@ -92,7 +92,7 @@ def test_predictor_and_adaptation_are_exact_over_a_sample(rho_r):
 
 def test_filter_sample_matches_fine_integration_of_filter_rate():
     """C(s)'s sample in the stepper equals RK4 of l1_law.filter_rate with the new η̂ held over the sample."""
-    cfg = L1Config(regressor="instantaneous")
+    cfg = ControllerConfig(regressor="instantaneous")
     ctrl = L1Controller(cfg, 1, 0.001)
     ctrl.state = _state(0.3, 0.2, -0.4, 0.7, u_dot=-2.0)
     ctrl.step(ControlInput(np.array([1.0])))
@@ -118,7 +118,7 @@ def test_projection_bound_binding_step_matches_fine_integration():
     unprojected law must end more than 10 tolerances away, so the test tells the bound apart.
     """
     b, eps, dt, samples = 1.0, 0.1, 0.001, 5
-    cfg = L1Config(theta_bound=b, projection_epsilon=eps, regressor="instantaneous")
+    cfg = ControllerConfig(theta_bound=b, projection_epsilon=eps, regressor="instantaneous")
     free = cfg.replace(theta_bound=1000.0)
     ctrl = L1Controller(cfg, 2, dt)
     r = np.array([1.0, 1.0])  # held: ρ = 1
@@ -155,9 +155,9 @@ def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
     """The per-joint closed form (used near the bounds) and the cached affine map agree when Proj = identity."""
     rng = np.random.default_rng(5)
     for folded in (True, False):
-        a = L1Controller(L1Config(), 3, 0.001)
+        a = L1Controller(ControllerConfig(), 3, 0.001)
         a.state = L1State(*rng.normal(size=(5, 3)), rho=1.7)
-        b = L1Controller(L1Config(), 3, 0.001)
+        b = L1Controller(ControllerConfig(), 3, 0.001)
         b.state = a.state
         r = rng.normal(size=3)
         w = None if folded else rng.normal(size=3)
@@ -171,7 +171,7 @@ def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
 
 def test_estimates_move_toward_a_constant_disturbance():
     """Against ṙ = a_m r + u − f with constant f, η̂ converges to f and u to f (it adapts)."""
-    cfg = L1Config()
+    cfg = ControllerConfig()
     dt = 0.001
     ctrl = L1Controller(cfg, 2, dt)
     f = np.array([3.0, -1.5])
@@ -189,7 +189,7 @@ def test_estimates_move_toward_a_constant_disturbance():
 
 def test_pd_has_no_adaptive_part():
     """The pd controller's u is zero whatever r is."""
-    ctrl = make_controller("pd", L1Config(), 3, 0.001)
+    ctrl = make_controller("pd", ControllerConfig(), 3, 0.001)
     np.testing.assert_array_equal(ctrl.step(ControlInput(np.array([1.0, -2.0, 3.0]))), np.zeros(3))
 
 
@@ -198,14 +198,14 @@ def test_pd_has_no_adaptive_part():
     ("a_m", 1.0, "controller.a_m"), ("regressor", "max", "controller.regressor"),
 ])
 def test_config_rejects_bad_values(field, value, message):
-    """L1Config names the parameter and what was expected."""
+    """ControllerConfig names the parameter and what was expected."""
     with pytest.raises(InvalidParameter, match=message):
-        L1Config(**{field: value})
+        ControllerConfig(**{field: value})
 
 
 def test_paper_predictor_gain():
     """K_sp = 6 √Γ + A_m ≈ 1892 for Γ = 1e5, so the error pole is near −1897 rad/s."""
-    cfg = L1Config()
+    cfg = ControllerConfig()
     assert cfg.predictor_gain == pytest.approx(6 * math.sqrt(1e5) - 5)
     assert cfg.a_m - cfg.predictor_gain == pytest.approx(-1897.37, abs=0.01)
     assert cfg.p == pytest.approx(0.1)
@@ -213,7 +213,7 @@ def test_paper_predictor_gain():
 
 def test_live_retuning_keeps_estimates_and_u_continuous():
     """set_config with new Γ and ωc keeps θ̂, σ̂ and the filter state: u does not jump."""
-    ctrl = L1Controller(L1Config(), 3, 0.001)
+    ctrl = L1Controller(ControllerConfig(), 3, 0.001)
     r = np.array([0.2, -0.1, 0.05])
     for _ in range(300):
         u_before = ctrl.step(ControlInput(r))
@@ -231,7 +231,7 @@ SINGLE_RUN_TYPES = [k for k in CONTROLLER_TYPES if k not in MODEL_BASED]
 @pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
 def test_returned_arrays_are_read_only(kind):
     """Writing to what step or a property returned raises, and the controller's state is unchanged."""
-    ctrl = make_controller(kind, L1Config(), 3, 0.001)
+    ctrl = make_controller(kind, ControllerConfig(), 3, 0.001)
     r = np.array([0.2, -0.1, 0.05])
     inp = ControlInput(r, f_true=np.array([1.0, 2.0, 3.0]))
     for _ in range(3):
@@ -262,17 +262,17 @@ def test_make_controller_builds_every_type():
     """Every model-free type builds a single-run controller of that kind; a model-based type (it
     runs batched, given a model) and another name are refused, naming the allowed types."""
     for kind in SINGLE_RUN_TYPES:
-        ctrl = make_controller(kind, L1Config(), 2, 0.001)
+        ctrl = make_controller(kind, ControllerConfig(), 2, 0.001)
         assert ctrl.kind == kind and ctrl.needs_true_f == (kind == "reference-system")
     for kind in ("pid", *MODEL_BASED):
         with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| l1-pc \| mrac \| pd \| "
                                                    r"reference-system \(a single-run, model-free type\), got '"):
-            make_controller(kind, L1Config(), 2, 0.001)
+            make_controller(kind, ControllerConfig(), 2, 0.001)
 
 
 def test_reference_system_needs_f_true():
     """The reference system refuses a ControlInput without f_true, naming the field."""
-    ctrl = make_controller("reference-system", L1Config(), 2, 0.001)
+    ctrl = make_controller("reference-system", ControllerConfig(), 2, 0.001)
     with pytest.raises(InvalidParameter, match=r"^ControlInput.f_true: expected the true f"):
         ctrl.step(ControlInput(np.zeros(2)))
 
@@ -280,6 +280,6 @@ def test_reference_system_needs_f_true():
 @pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
 def test_step_rejects_r_of_the_wrong_shape(kind):
     """step checks that r has one entry per joint."""
-    ctrl = make_controller(kind, L1Config(), 2, 0.001)
+    ctrl = make_controller(kind, ControllerConfig(), 2, 0.001)
     with pytest.raises(InvalidParameter, match=r"ControlInput.r: expected an array of shape \(2,\)"):
         ctrl.step(ControlInput(np.zeros(3), f_true=np.zeros(2)))

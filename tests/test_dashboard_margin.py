@@ -16,10 +16,10 @@ from app.analysis.critical_search import with_delay
 from app.cli import main as cli_main
 from app.config import load_scenario
 from app.dashboard.live_scenario import scenario_for
-from app.dashboard.margin import MarginService
-from app.dashboard.margin_job import MarginJob, margin_key
-from app.dashboard.margin_label import gamma_text, margin_text, settings_text
-from app.dashboard.margin_map import load_margin_map, marker_fraction
+from app.dashboard.margin.service import MarginService
+from app.dashboard.margin.job import MarginJob, margin_key
+from app.dashboard.margin.view import gamma_text, margin_text, settings_text
+from app.dashboard.margin.map import load_margin_map, marker_fraction
 from app.dashboard.params import CHOICES, MODES, RANGES, Settings
 from tests import margin_stubs
 from tests.margin_stubs import CHEAP, cheap_job
@@ -325,7 +325,7 @@ class _Folder:
 def test_a_burst_of_gamma_values_moves_the_marker_fewer_times_and_ends_on_the_last():
     """Twenty Γ values in a burst update the map's page fewer than twenty times (rate-limited), and the ring ends at
     the last Γ (the trailing update is never lost)."""
-    from app.dashboard.margin_map_view import MarginMapView
+    from app.dashboard.margin.map_view import MarginMapView
 
     m = load_margin_map(MARGIN_MAP)
     gui, folder = _Gui(), _Folder()

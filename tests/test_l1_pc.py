@@ -12,12 +12,12 @@ from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.errors import ScenarioError
 from app.sim import run_scenario
-from controllers import ControlInput, L1Config, make_controller
+from controllers import ControlInput, ControllerConfig, make_controller
 
 
 def _against_constant_disturbance(f: np.ndarray, samples: int, dt: float = 0.001):
     """The controller closed around ṙ = a_m r + u − f, each sample solved exactly for u held."""
-    cfg = L1Config()
+    cfg = ControllerConfig()
     ctrl = make_controller("l1-pc", cfg, len(f), dt)
     r = np.zeros(len(f))
     ctrl.reset(r)

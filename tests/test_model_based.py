@@ -9,7 +9,7 @@ from app.analysis.metrics import rms
 from app.config import load_scenario
 from app.errors import AppError
 from app.sim.batch_run import run_batch
-from controllers import ComputedTorqueGains, L1Config, SlotineLiGains
+from controllers import ComputedTorqueGains, ControllerConfig, SlotineLiGains
 from robots import RigidBodyDynamics, RobotError, load_robot
 
 PAPER_V0 = "initial.v=[0.6666666666666666, 0.6666666666666666, 0]"  # q̇d(0) of the paper's sinusoid
@@ -148,11 +148,11 @@ def test_payload_scale_on_a_robot_without_payload_is_a_one_line_error_naming_the
 
 def test_gain_sections_default_and_accept_their_values():
     """The defaults are the documented ones and a valid override comes through."""
-    assert L1Config().slotine_li == SlotineLiGains(gamma_a=10.0, k_d=5.0, initial_fraction=0.0)
-    assert L1Config().computed_torque == ComputedTorqueGains(payload_scale=1.0)
+    assert ControllerConfig().slotine_li == SlotineLiGains(gamma_a=10.0, k_d=5.0, initial_fraction=0.0)
+    assert ControllerConfig().computed_torque == ComputedTorqueGains(payload_scale=1.0)
     sc = load_scenario("sinusoid", ["controller.slotine_li.gamma_a=3", "controller.computed_torque.payload_scale=0.8"])
-    assert sc.controller.l1_config().slotine_li.gamma_a == 3.0
-    assert sc.controller.l1_config().computed_torque.payload_scale == 0.8
+    assert sc.controller.controller_config().slotine_li.gamma_a == 3.0
+    assert sc.controller.controller_config().computed_torque.payload_scale == 0.8
 
 
 def test_live_switch_to_a_model_based_type_sets_its_servo_and_keeps_running():

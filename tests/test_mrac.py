@@ -7,7 +7,7 @@ import numpy as np
 from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.sim import run_batch
-from controllers import L1Batch, L1Config, MRACBatch, make_controller
+from controllers import L1Batch, ControllerConfig, MRACBatch, make_controller
 
 # dt = 0.25 ms: at Γ = 1e5 MRAC is stable without delay only below ~0.5 ms (at 1 ms it diverges in
 # 0.07 s: the adaptation loop's bandwidth reaches the yaw joint's 5e-4 kg m² unfiltered), and at
@@ -23,7 +23,7 @@ def _run(kind: str, *over: str):
 
 def test_mrac_u_is_the_estimate_of_the_last_sample():
     """After every sample, the u the next sample returns is η̂ = θ̂ ρ + σ̂ (u̇ = 0): no filter."""
-    ctrl = make_controller("mrac", L1Config(), 3, 0.001)
+    ctrl = make_controller("mrac", ControllerConfig(), 3, 0.001)
     rng = np.random.default_rng(0)
     for _ in range(20):
         u = ctrl._batch.step(rng.normal(0.0, 0.3, (1, 3)))[0]
@@ -34,7 +34,7 @@ def test_mrac_u_is_the_estimate_of_the_last_sample():
 
 def test_mrac_predictor_and_adaptation_are_l1s():
     """Fed the same r and the same predictor input u, MRAC's r̂, θ̂, σ̂ equal L1's to rounding."""
-    configs = [L1Config(), L1Config(gamma=1e3, regressor="instantaneous")]
+    configs = [ControllerConfig(), ControllerConfig(gamma=1e3, regressor="instantaneous")]
     l1, mrac = L1Batch(configs, 3, 0.001), MRACBatch(configs, 3, 0.001)
     rng = np.random.default_rng(1)
     for _ in range(50):

@@ -147,12 +147,12 @@ def test_critical_delay_rises_with_lower_filter_bandwidth():
 
 
 def test_controller_section_mirrors_l1config():
-    """The scenario's controller section has every L1Config field, with the same defaults."""
+    """The scenario's controller section has every ControllerConfig field, with the same defaults."""
     import dataclasses as dc
 
     from app.config import ControllerSpec
-    from controllers import L1Config
+    from controllers import ControllerConfig
 
     spec_fields = {f.name: f.default for f in dc.fields(ControllerSpec) if f.name != "type"}
-    assert spec_fields == {f.name: f.default for f in dc.fields(L1Config)}
-    assert ControllerSpec().l1_config() == L1Config()
+    assert spec_fields == {f.name: f.default for f in dc.fields(ControllerConfig)}
+    assert ControllerSpec().controller_config() == ControllerConfig()

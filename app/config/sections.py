@@ -10,7 +10,7 @@ import typing
 from dataclasses import dataclass
 
 from app.errors import quoted
-from controllers import CONTROLLER_TYPES, REGRESSORS, L1Config
+from controllers import CONTROLLER_TYPES, REGRESSORS, ControllerConfig
 
 from .strict_yaml import Invalid as _Invalid
 from .strict_yaml import JointSpec
@@ -51,8 +51,8 @@ class ReferenceSpec:
 
 
 @dataclass(frozen=True)
-class ControllerSpec(L1Config):
-    """The controller section: ``type`` plus every ``L1Config`` field (inherited: one source of
+class ControllerSpec(ControllerConfig):
+    """The controller section: ``type`` plus every ``ControllerConfig`` field (inherited: one source of
     names, types, defaults and validation)."""
 
     type: str = "l1"
@@ -62,9 +62,9 @@ class ControllerSpec(L1Config):
         _choice("controller.regressor", self.regressor, REGRESSORS)
         super().__post_init__()  # raises InvalidParameter with the key's name
 
-    def l1_config(self) -> L1Config:
+    def controller_config(self) -> ControllerConfig:
         """The controller's parameters alone (without ``type``)."""
-        return L1Config(**{f.name: getattr(self, f.name) for f in dataclasses.fields(L1Config)})
+        return ControllerConfig(**{f.name: getattr(self, f.name) for f in dataclasses.fields(ControllerConfig)})
 
 
 @dataclass(frozen=True)

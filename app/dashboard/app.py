@@ -14,10 +14,10 @@ from .address import check_bindable
 from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
 from .loop import SimulationLoop
-from .margin import MarginService
-from .margin_label import MarginView
-from .margin_map import MarginMap
-from .margin_map_view import MarginMapView
+from .margin.service import MarginService
+from .margin.view import MarginView
+from .margin.map import MarginMap
+from .margin.map_view import MarginMapView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
 from .params import Settings, flag

@@ -15,7 +15,7 @@ LIVE_DT_S = 0.001  # every mode runs the 1 kHz controller here: interactive real
 
 
 def controller_values(config, s: Settings) -> dict:
-    """The panel's controller gains as fields of ``config`` (an L1Config or the scenario's controller
+    """The panel's controller gains as fields of ``config`` (an ControllerConfig or the scenario's controller
     section), for the scenario and for live changes alike. A robot without a payload keeps its
     model's payload scale at 1 (there is nothing to scale)."""
     return {"gamma": s.gamma, "omega_c": s.omega_c, "regressor": s.regressor,

@@ -75,7 +75,7 @@ class Panel:
         self.ghost = GhostPanel(server, inbox, self._notify_refused)  # its own folder, right after the controller's
         with gui.add_folder("Disturbances"):
             self.delay = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
-            # the live delay margin (margin_label.MarginView writes it) and the --margin-map folder
+            # the live delay margin (margin.view.MarginView writes it) and the --margin-map folder
             self.margin_label = gui.add_markdown("delay margin: not computed yet")
             self.margin_map = gui.add_folder("Margin map", visible=False)
             self._add("applies_to", gui.add_dropdown("Delay acts on", options=list(CHOICES["applies_to"]),

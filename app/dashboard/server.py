@@ -8,7 +8,7 @@ import time
 from app.errors import DashboardArgumentError, quoted
 from robots import robot_names
 
-from .margin_map import load_margin_map
+from .margin.map import load_margin_map
 from .params import MODES, Settings
 
 

@@ -54,7 +54,7 @@ class BatchSimulation:
         self.dt, self.substeps = sc0.sim.dt, sc0.sim.substeps
         self.q0 = np.array([initial_q(sc, robot) for sc in scenarios])
         self.v0 = np.array([resolve_joint_spec(sc.initial.v, robot, "initial.v") for sc in scenarios])
-        self.configs = [sc.controller.l1_config() for sc in scenarios]
+        self.configs = [sc.controller.controller_config() for sc in scenarios]
         self.kind = sc0.controller.type
         self.plant = BatchPlant(robot, self.q0, self.v0)
         self._models: dict[float, RigidBodyDynamics] = {}

@@ -1,8 +1,8 @@
 """MarginService: the live delay margin, computed in a low-priority background process.
 
-At most one search runs, in a daemon "spawn" process (``margin_worker.work``), so the live
+At most one search runs, in a daemon "spawn" process (``worker.work``), so the live
 simulation keeps its thread and core. ``request(settings)`` is called whenever settings are
-applied: if the margin's key (``margin_job.margin_key``) changed, the running search is
+applied: if the margin's key (``job.margin_key``) changed, the running search is
 terminated at once and a new one starts after ``debounce_s`` without another change (dragging a
 slider starts one search, not twenty). A result is shown only if its key is still the current
 one; a worker that raises or dies is "failed (reason)", the server carries on. The last
@@ -25,9 +25,9 @@ from typing import Callable
 
 from app.errors import AppError
 
-from .margin_job import MarginJob
-from .margin_worker import first_line, lower_priority, search, work, worker_niceness
-from .params import Settings
+from .job import MarginJob
+from .worker import first_line, lower_priority, search, work, worker_niceness
+from ..params import Settings
 
 log = logging.getLogger("l1arm.dashboard.margin")
 

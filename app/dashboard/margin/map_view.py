@@ -16,9 +16,9 @@ import time
 
 import numpy as np
 
-from .margin_label import gamma_text
-from .margin_map import MarginMap, marker_fraction
-from .params import Settings
+from .view import gamma_text
+from .map import MarginMap, marker_fraction
+from ..params import Settings
 
 MIN_INTERVAL_S = 0.25  # [s] between two updates of the map's marker
 FIG_IN = (3.2, 2.6)  # [in] at DPI

@@ -12,9 +12,9 @@ import time
 
 from viser._messages import GuiSliderMark  # viser 1.1.1 has no public setter for a slider's marks
 
-from .margin import MarginState
-from .margin_job import MarginJob
-from .params import GAINS_BY_TYPE, RANGES, Settings, has_payload, uses
+from .service import MarginState
+from .job import MarginJob
+from ..params import GAINS_BY_TYPE, RANGES, Settings, has_payload, uses
 
 MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task without the drag: the wrist held where it attaches",
                 "switching": "the scripted switching run"}

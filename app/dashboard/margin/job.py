@@ -15,8 +15,8 @@ from app.analysis.critical_search import with_delay
 from app.config import Scenario
 from app.errors import AppError
 
-from .live_scenario import scenario_for
-from .params import RANGES, Settings
+from ..live_scenario import scenario_for
+from ..params import RANGES, Settings
 
 #: the settings every mode's margin depends on
 MARGIN_FIELDS = ("robot", "mode", "controller_type", "log10_gamma", "omega_c", "regressor", "gamma_a", "k_d",

@@ -30,7 +30,7 @@ def _negative(name: str, value, expected: str) -> float:
 
 
 @dataclass(frozen=True)
-class L1Config:
+class ControllerConfig:
     """Parameters of the L1 controller (and of the pd / reference-system / mrac baselines)."""
 
     gamma: float = 1.0e5  # adaptation gain Γ
@@ -77,6 +77,6 @@ class L1Config:
         """P = p I solving A_mᵀ P + P A_m = −I."""
         return -1.0 / (2.0 * self.a_m)
 
-    def replace(self, **changes) -> "L1Config":
+    def replace(self, **changes) -> "ControllerConfig":
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
