@@ -47,18 +47,20 @@ def test_play_pause_toggle_label_shows_the_state(dash):
         c.close()
 
 
-def test_speed_choices_run_at_their_rate(dash):
-    """Speed ×4 makes simulated time run four times the wall clock; the choices are ×1/8 … ×8."""
+def test_speed_choices_set_the_clock_rate(dash):
+    """The choices are ×1/8 … ×8; choosing ×4 makes the loop's target time run four times the wall clock and
+    the run goes on. (That the loop follows its target: tests/test_dashboard_timing.py, on a controlled clock;
+    the rate reached on this machine: `l1arm bench`.)"""
     c = ViserTestClient(dash.port)
     try:
         m = c.until(lambda m: m.get("props", {}).get("label") == "Speed")
         assert m["props"]["options"] == ["×1/8", "×1/4", "×1/2", "×1", "×2", "×4", "×8"]
         c.set_gui("Speed", "×4")
         assert wait_for(lambda: dash.loop.settings.speed == 4.0)
-        t0, w0 = dash.loop.sim.t, time.monotonic()
-        c.pump(2.0)
-        rate = (dash.loop.sim.t - t0) / (time.monotonic() - w0)
-        assert 3.8 < rate < 4.2
+        now = time.perf_counter()
+        assert dash.loop.target_time(now + 1.0) - dash.loop.target_time(now) == pytest.approx(4.0)
+        t0 = dash.loop.sim.t
+        assert wait_for(lambda: dash.loop.sim.t > t0 + 0.5, timeout=30)
     finally:
         c.close()
 
@@ -195,34 +197,43 @@ def test_refused_values_are_written_back_to_every_widget(dash):
         b.close()
 
 
-def test_speed_and_slider_floods_do_not_starve_the_simulation(dash):
-    """60 Speed and ωc updates a second for 4 s: simulated time keeps the wall clock, the status says it's measured."""
+def test_speed_and_slider_floods_through_the_server_lose_nothing(dash):
+    """60 Speed and ωc updates a second for 4 s through the websocket: the loop goes on stepping and ticking,
+    raises nothing, ends with the last value sent in force, and its status keeps its measured figure.
+    (Coalescing and timing under a flood on a controlled clock: tests/test_dashboard_timing.py; the
+    real-time factor under a flood: `l1arm bench`.)"""
     c = ViserTestClient(dash.port)
     try:
         c.until(lambda m: m.get("type") == "ReplayDoneMessage")
         speed, omega = c.gui_uuid("Speed"), c.gui_uuid("ωc [rad/s]")
-        t0, w0 = dash.loop.sim.t, time.monotonic()
+        t0, ticks0, w0 = dash.loop.sim.t, dash.loop.ticks, time.monotonic()
         k = 0
         while time.monotonic() - w0 < 4.0:
             c.send({"type": "GuiUpdateMessage", "uuid": speed, "updates": {"value": "×1"}})
             c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 10.0 + (k % 20) * 0.5}})
             k += 1
             c.pump(1.0 / 60.0)
-        rate = (dash.loop.sim.t - t0) / (time.monotonic() - w0)
-        assert rate > 0.95, rate
-        assert dash.loop.real_time_factor > 0.95 and "measured ×" in dash.loop.status_text()
+        c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 13.5}})
+        assert wait_for(lambda: dash.loop.settings.omega_c == 13.5, timeout=10)
+        assert dash.loop.sim.t > t0 and dash.loop.ticks > ticks0 and dash.loop.errors == 0
+        assert not dash.loop.halted_reason and "measured ×" in dash.loop.status_text()
     finally:
         c.close()
 
 
-def test_unbindable_host_is_a_one_line_error_within_seconds(capsys):
-    """`l1arm dashboard --host 999.1.1.1` (and an address not of this machine) exits 2 with one line, fast."""
+def test_unbindable_host_is_a_one_line_error_before_anything_starts(capsys, monkeypatch):
+    """`l1arm dashboard --host 999.1.1.1` (and an address not of this machine) exits 2 with one line, before a
+    server or a simulation is built (no retry, no wait)."""
+    import viser
+
     from app.cli import main
 
+    def built(*_args, **_kwargs):
+        raise AssertionError("a server was started for an address that cannot be bound")
+
+    monkeypatch.setattr(viser, "ViserServer", built)
     for host in ("999.1.1.1", "192.0.2.1"):
-        t0 = time.monotonic()
         assert main(["dashboard", "--host", host]) == 2
-        assert time.monotonic() - t0 < 5.0
         err = capsys.readouterr().err
         assert "--host" in err and err.count("\n") == 1
     with pytest.raises(DashboardArgumentError):

@@ -27,6 +27,31 @@ def _run_cli(capsys, *argv) -> tuple[int, str, str]:
     return rc, cap.out, cap.err
 
 
+@pytest.fixture
+def no_period_runs(monkeypatch):
+    """Any control period stepped fails the test: what is refused must be refused before a run starts
+    (checked by what runs, not by how long it took)."""
+    from app.sim.engine import BatchSimulation
+    from app.sim.simulation import Simulation
+
+    def ran(*_args, **_kwargs):
+        raise AssertionError("a control period ran: the input was not refused before the run")
+
+    monkeypatch.setattr(BatchSimulation, "step", ran)
+    monkeypatch.setattr(Simulation, "step", ran)
+
+
+@pytest.fixture
+def yaml_never_parsed(monkeypatch):
+    """Parsing any YAML fails the test (for what must be refused before parsing)."""
+    import yaml
+
+    def parsed(*_args, **_kwargs):
+        raise AssertionError("the YAML was parsed: the input was not refused before parsing")
+
+    monkeypatch.setattr(yaml, "load", parsed)
+
+
 def _one_line_error(capsys, *argv) -> str:
     rc, _, err = _run_cli(capsys, *argv)
     assert rc == 2 and err.startswith("l1arm: error: ") and err.count("\n") == 1, err
@@ -34,11 +59,9 @@ def _one_line_error(capsys, *argv) -> str:
 
 
 # -- 2. run size -------------------------------------------------------------------------------
-def test_run_over_the_memory_budget_is_refused_before_it_starts(capsys):
-    """duration=1e9 is refused at once (no allocation), naming the key and the budget."""
-    t0 = time.perf_counter()
+def test_run_over_the_memory_budget_is_refused_before_it_starts(capsys, no_period_runs):
+    """duration=1e9 is refused before any period runs (no allocation), naming the key and the budget."""
     err = _one_line_error(capsys, "run", "sinusoid", "--set", "duration=1e9")
-    assert time.perf_counter() - t0 < 5.0
     assert "duration" in err and "GiB budget" in err
 
 
@@ -99,12 +122,11 @@ def test_symlinked_scenario_error_does_not_echo_the_target(tmp_path, capsys):
     assert "SECRETHASH" not in err
 
 
-def test_oversized_scenario_is_refused_before_parsing(tmp_path, capsys):
+def test_oversized_scenario_is_refused_before_parsing(tmp_path, capsys, yaml_never_parsed):
     path = tmp_path / "big.yaml"
     path.write_text("name: big\n" + "x: " + "a" * (20 << 20) + "\n", encoding="utf-8")
-    t0 = time.perf_counter()
     err = _one_line_error(capsys, "run", str(path))
-    assert time.perf_counter() - t0 < 2.0 and "KiB" in err and len(err) < 300
+    assert "KiB" in err and len(err) < 300
 
 
 @pytest.mark.parametrize("override", ["robot=" + "r" * 100_000, "controller.type=" + "t" * 100_000,
@@ -126,7 +148,7 @@ def test_huge_gamma_prints_in_human_output(capsys):
 
 
 @pytest.mark.parametrize("target", ["file", "/proc/x", "unwritable"])
-def test_bad_out_is_refused_before_the_run(target, tmp_path, capsys):
+def test_bad_out_is_refused_before_the_run(target, tmp_path, capsys, no_period_runs):
     if target == "file":
         out = tmp_path / "f"
         out.write_text("x")
@@ -140,9 +162,8 @@ def test_bad_out_is_refused_before_the_run(target, tmp_path, capsys):
             out = ro / "out"
     else:
         out = Path(target)
-    t0 = time.perf_counter()
-    err = _one_line_error(capsys, "run", "sinusoid", "--out", str(out))  # 20 s run if not checked first
-    assert time.perf_counter() - t0 < 1.0 and "--out" in err
+    err = _one_line_error(capsys, "run", "sinusoid", "--out", str(out))  # a 20 s run if not checked first
+    assert "--out" in err
 
 
 @pytest.mark.parametrize("content", [b"\x89PNG\r\n\x1a\n\x00\x00binary", "name: é\n".encode("utf-16"),

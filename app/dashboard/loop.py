@@ -56,7 +56,8 @@ class NullView:
 class SimulationLoop:
     """Owns the Simulation; run() in its own thread."""
 
-    def __init__(self, settings: Settings, inbox: Inbox, view=None):
+    def __init__(self, settings: Settings, inbox: Inbox, view=None, clock=time.perf_counter):
+        self._clock = clock  # [s] the wall clock the run follows (a test may pass a controllable one)
         self.settings = settings
         self.inbox = inbox
         self.view = view or NullView()
@@ -105,7 +106,7 @@ class SimulationLoop:
 
     def _anchor(self, sim_t: float | None = None) -> None:
         """Simulated time follows the wall clock from now on, starting at ``sim_t`` (default: now)."""
-        self._wall0 = time.perf_counter()
+        self._wall0 = self._clock()
         self._sim0 = self.sim.t if sim_t is None else sim_t
         self._meter.restart()
         self.real_time_factor = 1.0
@@ -126,7 +127,7 @@ class SimulationLoop:
         if values:
             old = self.settings
             if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
-                self._anchor(self.target_time(time.perf_counter()) if not self.paused else None)
+                self._anchor(self.target_time(self._clock()) if not self.paused else None)
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
@@ -235,34 +236,34 @@ class SimulationLoop:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""
         self.apply_pending()
         if not self.paused:
-            now = time.perf_counter()
+            now = self._clock()
             lag = self.target_time(now) - self.sim.t
             if lag > MAX_LAG_S * max(1.0, self.settings.speed):
                 self.behind = True
                 self._sim0, self._wall0 = self.sim.t, now  # re-anchor: drop the lost time, say so
                 lag = 0.0
             steps = int(lag / self.sim.dt)
-            budget = time.perf_counter() + 0.5 / SCENE_HZ
+            budget = self._clock() + 0.5 / SCENE_HZ
             while steps > 0 and not self.paused:
                 chunk = min(steps, 10)
                 done = self._guarded_steps(chunk)
                 steps -= done
                 self.sample_plots()
-                if done < chunk or time.perf_counter() > budget:
+                if done < chunk or self._clock() > budget:
                     break
             self._measure_rtf()
         self.ticks += 1
         self._publish()
 
     def _measure_rtf(self) -> None:
-        factor = self._meter.add(time.perf_counter(), self.sim.t, self.settings.speed)
+        factor = self._meter.add(self._clock(), self.sim.t, self.settings.speed)
         if factor is not None:
             self.real_time_factor, self.behind = factor, factor < RTF_WARN
 
     _next_scene = _next_plot = _next_status = 0.0
 
     def _publish(self, force: bool = False) -> None:
-        now = time.perf_counter()
+        now = self._clock()
         if force or now >= self._next_scene:
             self._next_scene = now + 1.0 / SCENE_HZ
             if not self.halted_reason:  # once halted, the last good state stays on screen
@@ -284,14 +285,14 @@ class SimulationLoop:
 
     def run(self) -> None:
         while not self._stop.is_set():
-            t0 = time.perf_counter()
+            t0 = self._clock()
             try:
                 self.tick()
             except Exception as exc:  # noqa: BLE001 - never let the thread die
                 self.errors += 1
                 log.error("dashboard loop raised:\n%s", traceback.format_exc())
                 self._halt(f"the dashboard loop raised {type(exc).__name__}: {exc}")
-            wait = TICK_S - (time.perf_counter() - t0)
+            wait = TICK_S - (self._clock() - t0)
             if wait > 0:
                 self.inbox.wake.wait(wait)
                 self.inbox.wake.clear()
