@@ -225,10 +225,12 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    from .dashboard.bench import dashboard_bench, format_dashboard
     from .outputs.bench import format_bench, run_bench
 
     result = run_bench(quick=args.quick)
-    print(json.dumps(result) if args.json else format_bench(result))
+    result["dashboard"] = dashboard_bench(seconds=2.0 if args.quick else 10.0)  # the live run's real-time factor
+    print(json.dumps(result) if args.json else format_bench(result) + "\n" + format_dashboard(result["dashboard"]))
     return 0
 
 

@@ -149,3 +149,26 @@ def test_a_new_speed_keeps_the_present_lag():
     t1 = loop.sim.t
     _run_ticks(loop, clock, 1.0)
     assert loop.sim.t - t1 == pytest.approx(4.0, abs=2 * loop.sim.dt)
+
+
+def test_the_bench_reports_the_dashboards_real_time_in_three_phases():
+    """`l1arm bench`'s dashboard section runs a real dashboard with a client alone, with the ghost on and
+    under a flood, and reports for each a factor, its 1 s windows and the CPU share — finite numbers, no
+    halt, nothing printed on stdout (the JSON output stays parseable). Its values are not asserted."""
+    import contextlib
+    import io
+    import math
+
+    from app.dashboard.bench import PHASES, dashboard_bench, format_dashboard
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        d = dashboard_bench(seconds=1.0)
+    assert out.getvalue() == ""
+    assert tuple(d["phases"]) == PHASES
+    for row in d["phases"].values():
+        assert all(math.isfinite(row[k]) and row[k] > 0 for k in ("real_time_factor", "slowest_1s_factor",
+                                                                    "mean_1s_factor", "dashboard_cpu_share"))
+        assert row["halted"] == ""
+    assert d["phases"]["slider flood (60/s)"]["messages_sent"] > 0
+    assert format_dashboard(d).count("\n") == len(PHASES)

@@ -1,91 +1,11 @@
-"""A minimal viser websocket client for headless dashboard tests (no browser).
-
-Frames: two little-endian uint64 sizes, zstd-compressed msgpack {"messages": [...]}, raw buffers.
-The client first sends a ViewerCameraMessage, or the server stores values but skips callbacks.
-"""
+"""The headless viser client of the dashboard tests (app.dashboard.probe_client), a free port, and a poll."""
 
 from __future__ import annotations
 
-import socket
 import time
 
-import msgpack
-import viser
-import zstandard
-from websockets.sync.client import connect
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class ViserTestClient:
-    def __init__(self, port: int, origin: str | None = None, host: str = "127.0.0.1", **connect_args):
-        self.ws = connect(f"ws://{host}:{port}", subprotocols=["viser-v" + viser.__version__], max_size=None,
-                          open_timeout=10, origin=origin, **connect_args)
-        self._dctx = zstandard.ZstdDecompressor()
-        self.messages: list[dict] = []
-        self.bytes_received = 0  # [B] on the wire (compressed frames)
-        self.send({"type": "ViewerCameraMessage", "wxyz": (1.0, 0.0, 0.0, 0.0), "position": (0.5, -0.5, 0.4),
-                   "fov": 1.0, "near": 0.01, "far": 100.0, "image_height": 800, "image_width": 1280,
-                   "look_at": (0.0, 0.0, 0.1), "up_direction": (0.0, 0.0, 1.0)})
-
-    def send(self, message: dict) -> None:
-        self.ws.send(msgpack.packb(message))
-
-    def _decode(self, raw: bytes) -> list[dict]:
-        inner = int.from_bytes(raw[0:8], "little")
-        comp = int.from_bytes(raw[8:16], "little")
-        payload = self._dctx.decompress(raw[16:16 + comp], max_output_size=inner)
-        return msgpack.unpackb(payload, raw=False, strict_map_key=False)["messages"]
-
-    def pump(self, seconds: float) -> list[dict]:
-        """Receive for ``seconds``; return the messages received in that time."""
-        got = []
-        end = time.monotonic() + seconds
-        while True:
-            left = end - time.monotonic()
-            if left <= 0:
-                break
-            try:
-                raw = self.ws.recv(timeout=left)
-            except TimeoutError:
-                break
-            if isinstance(raw, bytes):
-                self.bytes_received += len(raw)
-                got += self._decode(raw)
-        self.messages += got
-        return got
-
-    def until(self, predicate, timeout: float = 10.0) -> dict:
-        end = time.monotonic() + timeout
-        for m in self.messages:
-            if predicate(m):
-                return m
-        while time.monotonic() < end:
-            for m in self.pump(0.2):
-                if predicate(m):
-                    return m
-        raise AssertionError("no matching message arrived")
-
-    def gui_uuid(self, label: str) -> str:
-        m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") == label)
-        return m["uuid"]
-
-    def gui_uuid_any(self, *labels: str) -> str:
-        m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") in labels)
-        return m["uuid"]
-
-    def set_gui(self, label: str, value) -> None:
-        self.send({"type": "GuiUpdateMessage", "uuid": self.gui_uuid(label), "updates": {"value": value}})
-
-    def click(self, label: str) -> None:
-        self.send({"type": "GuiUpdateMessage", "uuid": self.gui_uuid(label), "updates": {"value": True}})
-
-    def close(self) -> None:
-        self.ws.close()
+from app.dashboard.probe_client import ProbeClient as ViserTestClient  # noqa: F401 - the tests' name for it
+from app.dashboard.probe_client import free_port  # noqa: F401
 
 
 def wait_for(predicate, timeout: float = 10.0, interval: float = 0.05) -> bool:
@@ -95,5 +15,3 @@ def wait_for(predicate, timeout: float = 10.0, interval: float = 0.05) -> bool:
             return True
         time.sleep(interval)
     return bool(predicate())
-
-
