@@ -1,5 +1,5 @@
 """The baselines for B runs in lockstep (``docs/model.md``): pd (u = 0) and the reference system
-(u = C(s) f with the true f), with the same step signature as ``L1Batch``."""
+(u = C(s) f with the true f), each a ``BatchController`` (controllers/batch_controller.py)."""
 
 from __future__ import annotations
 
@@ -7,13 +7,15 @@ from typing import Sequence
 
 import numpy as np
 
+from .batch_controller import check_rows
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
 from .controller_config import ControllerConfig
 
 
 class BaselineBatch:
-    """What a batched controller without a predictor shares: no η̂ (zeros), no r̃, nothing to re-initialise."""
+    """What a batched controller without a predictor shares: no η̂ (zeros), no r̃, nothing to
+    re-initialise, the servo gain A_m (u_T = u + A_m r)."""
 
     kind = "base"
     needs_true_f = False
@@ -24,7 +26,8 @@ class BaselineBatch:
             raise InvalidParameter("configs", configs, "at least one ControllerConfig")
         self.B, self.n, self.dt = len(configs), int(n), float(dt)
         self.configs = list(configs)
-        self.rho = np.zeros(self.B)
+        self._shape = (self.B, self.n)
+        self._servo = np.array([c.a_m for c in self.configs], dtype=float)
         self.r_tilde = np.zeros((self.B, self.n))
         self._eta = np.zeros((self.B, self.n))
         self.reset(np.zeros((self.B, self.n)))
@@ -37,6 +40,11 @@ class BaselineBatch:
 
     def set_config(self, k: int, config: ControllerConfig) -> None:
         self.configs[k] = config
+        self._servo[k] = config.a_m
+
+    def servo_gains(self) -> np.ndarray:
+        """A_m per run: the plant closes A_m r continuously."""
+        return self._servo.copy()
 
     def eta_hat(self) -> np.ndarray:
         return self._eta.copy()
@@ -51,7 +59,8 @@ class PDBatch(BaselineBatch):
 
     kind = "pd"
 
-    def step(self, r, *, u_pred=None, f_true=None, active=None):
+    def step(self, r, *, u_pred=None, f_true=None, active=None, joint=None):
+        check_rows("r", r, self._shape)
         z = np.zeros((self.B, self.n))
         return z, z.copy()
 
@@ -81,7 +90,8 @@ class ReferenceBatch(BaselineBatch):
         super().set_config(k, config)  # C(s)'s state carries over: only its dynamics change
         self._Ad[k], self._Bd[k] = SecondOrderLowPass(config.omega_c, config.zeta, self.dt, 1).transition
 
-    def step(self, r, *, u_pred=None, f_true=None, active=None):
+    def step(self, r, *, u_pred=None, f_true=None, active=None, joint=None):
+        check_rows("r", r, self._shape)
         if f_true is None:
             raise InvalidParameter("f_true", None, "the true f: the reference-system controller needs_true_f "
                                                    "(the simulation supplies it)")

@@ -18,6 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .batch_controller import check_rows
 from .dynamics_model import DynamicsSource, JointState
 from .controller_config import ControllerConfig
 from .model_based import ModelBasedBatch
@@ -48,6 +49,7 @@ class ComputedTorqueBatch(ModelBasedBatch):
         self._groups = [(model, np.array(runs)) for model, runs in groups.values()]  # runs sharing one model
 
     def step(self, r, *, u_pred=None, f_true=None, active=None, joint: JointState | None = None):
+        check_rows("r", r, self._shape)
         joint = self._joint(joint)
         lam, a_m = self._gains[:, :1], self._gains[:, 1:]
         a_ref = joint.qd_ddot - lam * (joint.v - joint.qd_dot) + a_m * r

@@ -1,6 +1,7 @@
 """B runs of the sampled L1 controller in lockstep (eqs. 12–15 of ``docs/model.md``).
 
-The one implementation of the closed-form sampled law: ``L1Controller`` is a batch of one. Each
+The one implementation of the closed-form sampled law (a ``BatchController``; a single run is a
+batch of one). Each
 run has its own parameters (Γ, a_m, K_sp, ωc, ζ, Λ, bounds, regressor) and its own state
 x = [r̂; θ̂; σ̂; u; u̇] (rows of a (B, 5, n) array) and ρ (B,).
 
@@ -18,6 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .batch_controller import check_rows
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
 from .controller_config import ControllerConfig
@@ -62,6 +64,7 @@ class L1Batch:
             raise InvalidParameter("configs", configs, "at least one ControllerConfig")
         self.B, self.n, self.dt = len(configs), int(n), float(dt)
         self.configs = list(configs)
+        self._shape = (self.B, self.n)
         for name in ("gp", "alpha", "a_m", "inner", "theta_bound", "sigma_bound", "epsilon"):
             setattr(self, f"_{name}", np.zeros(self.B))
         self._running_max = np.zeros(self.B, dtype=bool)
@@ -120,19 +123,24 @@ class L1Batch:
         """η̂ = θ̂ ρ + σ̂ of the current state, (B, n)."""
         return self.x[:, TH] * self.rho[:, None] + self.x[:, SG]
 
+    def servo_gains(self) -> np.ndarray:
+        """A_m per run: u_T = u + A_m r, the A_m r part closed continuously by the plant."""
+        return self._a_m.copy()
+
     # -- one sample -----------------------------------------------------------------------------
     kind = "l1"
     needs_true_f = False
     needs_model = False
 
     def step(self, r: np.ndarray, *, u_pred: np.ndarray | None = None, f_true: np.ndarray | None = None,
-             active: np.ndarray | None = None):
+             active: np.ndarray | None = None, joint=None):
         """One sample of every active run: r (B, n) measured now; returns (u, u̇) (B, n) to hold
         over [t, t + dt) — C(s)'s output now, which does not see this sample's η̂ (strictly proper).
 
-        ``u_pred`` (B, n): the u each predictor sees (None: its own u); ``f_true`` is not read (the
-        reference system's). Inactive runs keep their state.
+        ``u_pred`` (B, n): the u each predictor sees (None: its own u); ``f_true`` and ``joint`` are
+        not read (the reference system's, the model-based laws'). Inactive runs keep their state.
         """
+        check_rows("r", r, self._shape)
         x = self.x
         r_norm = np.abs(r).max(axis=1)
         if self._all_running_max:

@@ -8,7 +8,7 @@ With r = ė + Λ e the design sees ṙ = A_m r + u − f, and the controller is
 
 ρ is the regressor (``regressor``). A_m = a_m I, K_sp = k_sp I and P = p I are scalar multiples
 of I, so every function works componentwise on arrays of one shape (one entry per joint). These
-functions are what the tests integrate; ``l1_sampled.L1Controller`` advances the same law one
+functions are what the tests integrate; ``l1_batch.L1Batch`` advances the same law one
 sample at a time in closed form.
 """
 

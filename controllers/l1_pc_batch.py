@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .batch_of_one import BatchOfOne
+from .batch_controller import check_rows
 from .l1_batch import R, SG, U, UD, L1Batch
 from .controller_config import ControllerConfig
 
@@ -44,8 +44,9 @@ class L1PCBatch(L1Batch):
         self._pc[k] = (e, phi, e / phi, c.a_m - alpha)
 
     def step(self, r: np.ndarray, *, u_pred: np.ndarray | None = None, f_true: np.ndarray | None = None,
-             active: np.ndarray | None = None):
+             active: np.ndarray | None = None, joint=None):
         """One sample (see module doc); the same signature and outputs as ``L1Batch.step``."""
+        check_rows("r", r, self._shape)
         x = self.x
         e, phi, gain, k_r = (self._pc[:, i, None] for i in range(4))
         r_tilde = x[:, R] - r
@@ -64,9 +65,3 @@ class L1PCBatch(L1Batch):
             self.r_tilde = np.where(active[:, None], r_tilde, self.r_tilde)
         return u, u_dot
 
-
-class L1PCController(BatchOfOne):
-    """The single-run ``l1-pc`` controller: ``L1PCBatch`` with B = 1."""
-
-    kind = "l1-pc"
-    batch_class = L1PCBatch

@@ -16,7 +16,6 @@ import numpy as np
 
 from .l1_batch import L1Batch
 from .controller_config import ControllerConfig
-from .l1_sampled import L1Controller
 
 
 class MRACBatch(L1Batch):
@@ -29,13 +28,3 @@ class MRACBatch(L1Batch):
         self._Ad[k] = 0.0  # C(s)'s own dynamics: none
         self._Bd[k] = np.array([1.0, 0.0])  # u⁺ = η̂⁺, u̇⁺ = 0 (u held over the sample)
 
-
-class MRACController(L1Controller):
-    """One run of MRAC: ``MRACBatch`` with B = 1, shown through ``L1Controller``'s interface."""
-
-    kind = "mrac"
-
-    def __init__(self, config: ControllerConfig, n: int, dt: float):
-        super().__init__(config, n, dt)  # validates n and dt
-        self._batch = MRACBatch([config], self.n, self.dt)
-        self.reset(np.zeros(self.n))

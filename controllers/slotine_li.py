@@ -22,6 +22,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .batch_controller import check_rows
 from .dynamics_model import DynamicsSource, JointState
 from .controller_config import ControllerConfig
 from .model_based import ModelBasedBatch
@@ -56,6 +57,7 @@ class SlotineLiBatch(ModelBasedBatch):
         return -self._gains[:, 1].copy()
 
     def step(self, r, *, u_pred=None, f_true=None, active=None, joint: JointState | None = None):
+        check_rows("r", r, self._shape)
         joint = self._joint(joint)
         rows = slice(None) if active is None else np.flatnonzero(active)
         gamma_a, lam = self._gains[rows, 0, None], self._gains[rows, 2, None]

@@ -101,3 +101,19 @@ def test_scenarios_are_grouped_by_what_a_batch_must_share():
     d = load_scenario("step")
     e = load_scenario("sinusoid", ["duration=5"])
     assert group_batches([a, b, c, d, e]) == [[0, 1], [2], [3], [4]]
+
+
+def test_set_controller_takes_a_protocol_instance_and_refuses_anything_else():
+    """The engine takes a BatchController of its B runs and n joints, and refuses another object or a
+    controller of another batch size with an AppError naming what it expected and what came."""
+    from app.errors import AppError
+    from app.sim import make_simulation
+    from controllers import ControllerConfig, PDBatch
+    sim = make_simulation(load_scenario("sinusoid", ["duration=0.1"]))
+    engine = sim.engine
+    engine.set_controller(PDBatch([ControllerConfig()], engine.n, engine.dt), np.zeros((1, engine.n)))
+    assert engine.kind == "pd" and engine.step() is not None
+    for bad in (object(), PDBatch([ControllerConfig()] * 2, engine.n, engine.dt)):
+        with pytest.raises(AppError, match=r"^controller: expected a controller type name or a BatchController "
+                                           r"of 1 runs of 3 joints, got '(object|PDBatch)'$"):
+            engine.set_controller(bad, np.zeros((1, engine.n)))

@@ -1,13 +1,16 @@
-"""The L1 controller's parts, without a simulator: projection, C(s), predictor and adaptation."""
+"""The L1 controller's parts, without a simulator: projection, C(s), predictor and adaptation; every
+controller type through the batch interface the engine calls (``BatchController``), B = 1 or more."""
 
 import math
 
 import numpy as np
 import pytest
 
-from controllers import (CONTROLLER_TYPES, MODEL_BASED, ControlInput, InvalidParameter, ControllerConfig, L1Controller, L1State,
-                         SecondOrderLowPass, make_controller, projection)
+from controllers import (CONTROLLER_TYPES, BatchController, InvalidParameter, ControllerConfig, L1Batch, SecondOrderLowPass,
+                         make_batch_controller, projection)
+from controllers.l1_batch import R, SG, TH, U, UD
 from controllers.l1_law import adaptation_rates, estimate, filter_rate, predictor_rate
+from robots import RigidBodyDynamics, load_robot
 
 
 def test_projection_is_identity_inside():
@@ -73,36 +76,37 @@ def _integrate_law(cfg, r, u, r_hat, theta, sigma, rho, dt, h):
     return _rk4(rates, np.array([r_hat, theta, sigma], dtype=float), dt, h)
 
 
-def _state(r_hat, theta, sigma, u, u_dot=0.0, rho=0.0):
-    """An L1State of one joint."""
-    return L1State(np.array([r_hat]), np.array([theta]), np.array([sigma]), np.array([u]), np.array([u_dot]), rho)
+def _l1(cfg, n, r_hat, theta, sigma, u, u_dot=0.0, rho=0.0):
+    """One L1 run (B = 1) of n joints in the given state (numbers or (n,) arrays)."""
+    ctrl = L1Batch([cfg], n, 0.001)
+    ctrl.x[0] = np.array([np.broadcast_to(np.asarray(a, dtype=float), (n,)) for a in (r_hat, theta, sigma, u, u_dot)])
+    ctrl.rho[0] = rho
+    return ctrl
 
 
 @pytest.mark.parametrize("rho_r", [0.1, 1.0, 12.0])
 def test_predictor_and_adaptation_are_exact_over_a_sample(rho_r):
     """One controller sample equals a fine RK4 integration of eqs. 12–14 with the inputs held."""
     cfg = ControllerConfig(regressor="instantaneous")
-    ctrl = L1Controller(cfg, 1, 0.001)
-    ctrl.state = _state(0.3, 0.2, -0.4, 0.7)  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
-    u = ctrl.step(ControlInput(np.array([rho_r])))
+    ctrl = _l1(cfg, 1, 0.3, 0.2, -0.4, 0.7)  # r̂, θ̂, σ̂, and C(s) at rest with output 0.7
+    u, _ = ctrl.step(np.array([[rho_r]]))
     expected = _integrate_law(cfg, rho_r, 0.7, 0.3, 0.2, -0.4, abs(rho_r), 0.001, 0.001 / 20000)
-    assert u[0] == pytest.approx(0.7)
-    np.testing.assert_allclose([ctrl.r_hat[0], ctrl.theta_hat[0], ctrl.sigma_hat[0]], expected, rtol=1e-7, atol=1e-9)
+    assert u[0, 0] == pytest.approx(0.7)
+    np.testing.assert_allclose(ctrl.x[0, [R, TH, SG], 0], expected, rtol=1e-7, atol=1e-9)
 
 
 def test_filter_sample_matches_fine_integration_of_filter_rate():
     """C(s)'s sample in the stepper equals RK4 of l1_law.filter_rate with the new η̂ held over the sample."""
     cfg = ControllerConfig(regressor="instantaneous")
-    ctrl = L1Controller(cfg, 1, 0.001)
-    ctrl.state = _state(0.3, 0.2, -0.4, 0.7, u_dot=-2.0)
-    ctrl.step(ControlInput(np.array([1.0])))
-    eta_new = ctrl.eta_hat
+    ctrl = _l1(cfg, 1, 0.3, 0.2, -0.4, 0.7, u_dot=-2.0)
+    ctrl.step(np.array([[1.0]]))
+    eta_new = ctrl.eta_hat()[0]
 
     def rates(x):
         return np.array(filter_rate(x[0], x[1], eta_new, cfg.omega_c, cfg.zeta))
 
     expected = _rk4(rates, np.array([[0.7], [-2.0]]), 0.001, 1e-6)
-    np.testing.assert_allclose([ctrl.state.u[0], ctrl.state.u_dot[0]], expected[:, 0], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ctrl.x[0, [U, UD], 0], expected[:, 0], rtol=1e-9, atol=1e-12)
 
 
 def test_projection_bound_binding_step_matches_fine_integration():
@@ -120,31 +124,29 @@ def test_projection_bound_binding_step_matches_fine_integration():
     b, eps, dt, samples = 1.0, 0.1, 0.001, 5
     cfg = ControllerConfig(theta_bound=b, projection_epsilon=eps, regressor="instantaneous")
     free = cfg.replace(theta_bound=1000.0)
-    ctrl = L1Controller(cfg, 2, dt)
     r = np.array([1.0, 1.0])  # held: ρ = 1
-    ctrl.state = L1State(r_hat=r + 1.5e-4, theta_hat=np.array([0.97, b]), sigma_hat=np.zeros(2),
-                         u=np.array([6.3, 6.3]), u_dot=np.zeros(2))  # u > η̂ − a_m r: r̃ stays > 0
+    ctrl = _l1(cfg, 2, r + 1.5e-4, [0.97, b], 0.0, 6.3)  # u > η̂ − a_m r: r̃ stays > 0
 
     def pi(theta):
         return projection(theta, np.ones_like(theta), b, eps)  # π for y θ > 0
 
-    x = np.array([ctrl.r_hat, ctrl.theta_hat, ctrl.sigma_hat])
+    x = ctrl.x[0, [R, TH, SG]].copy()
     x_free = x.copy()
     tol = 0.0
     for _ in range(samples):
-        theta0 = ctrl.theta_hat.copy()
-        u = ctrl.step(ControlInput(r))
-        rho = ctrl.rho
+        theta0 = ctrl.x[0, TH].copy()
+        u = ctrl.step(r[None])[0][0]
+        rho = float(ctrl.rho[0])
         # the bound is active at this sample: y = r̃ ρ points outward and π < 1 on both joints
-        assert np.all(ctrl.r_tilde * rho * theta0 > 0.0) and np.all(pi(theta0) < 1.0)
+        assert np.all(ctrl.r_tilde[0] * rho * theta0 > 0.0) and np.all(pi(theta0) < 1.0)
         x_next = _integrate_law(cfg, r, u, *x, rho, dt, 1e-6)
         d_pi, d_theta = np.abs(pi(x_next[1]) - pi(x[1])), np.abs(x_next[1] - x[1])
         tol += float(np.max(d_pi * d_theta / np.maximum(pi(x_next[1]), 1e-3)))
         x = x_next
         x_free = _integrate_law(free, r, u, *x_free, rho, dt, 1e-6)
     tol = 2.0 * tol + 1e-10
-    got = np.array([ctrl.r_hat, ctrl.theta_hat, ctrl.sigma_hat])
-    assert np.all(np.abs(ctrl.theta_hat) <= b) and ctrl.theta_hat[1] == b  # at the bound it stays there
+    got = ctrl.x[0, [R, TH, SG]]
+    assert np.all(np.abs(got[1]) <= b) and got[1, 1] == b  # at the bound it stays there
     np.testing.assert_allclose(got[1], x[1], rtol=0, atol=tol)  # θ̂
     np.testing.assert_allclose(got[2], x[2], rtol=0, atol=tol)  # σ̂: Δη̂ = ρ Δθ̂ + Δσ̂, ρ = 1
     np.testing.assert_allclose(got[0], x[0], rtol=0, atol=tol)  # r̂: moves less than η̂ (by dt)
@@ -155,42 +157,40 @@ def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
     """The per-joint closed form (used near the bounds) and the cached affine map agree when Proj = identity."""
     rng = np.random.default_rng(5)
     for folded in (True, False):
-        a = L1Controller(ControllerConfig(), 3, 0.001)
-        a.state = L1State(*rng.normal(size=(5, 3)), rho=1.7)
-        b = L1Controller(ControllerConfig(), 3, 0.001)
-        b.state = a.state
-        r = rng.normal(size=3)
-        w = None if folded else rng.normal(size=3)
-        a.step(ControlInput(r, predictor_u=w))
+        a = _l1(ControllerConfig(), 3, *rng.normal(size=(5, 3)), rho=1.7)
+        x0 = a.x.copy()
+        r = rng.normal(size=(1, 3))
+        w = None if folded else rng.normal(size=(1, 3))
+        a.step(r, u_pred=w)
         rho = max(1.7, float(np.abs(r).max()))
-        s = b.state
-        new = b._batch._projected_step(np.array([0]), s.stacked()[None], r[None], (s.r_hat - r)[None],
-                                       np.array([rho]), (s.u if folded else w)[None])
-        np.testing.assert_allclose(a.state.stacked(), new[0], rtol=1e-10, atol=1e-12)
+        new = a._projected_step(np.array([0]), x0, r, x0[:, R] - r, np.array([rho]), x0[:, U] if folded else w)
+        np.testing.assert_allclose(a.x, new, rtol=1e-10, atol=1e-12)
 
 
 def test_estimates_move_toward_a_constant_disturbance():
     """Against ṙ = a_m r + u − f with constant f, η̂ converges to f and u to f (it adapts)."""
     cfg = ControllerConfig()
     dt = 0.001
-    ctrl = L1Controller(cfg, 2, dt)
-    f = np.array([3.0, -1.5])
-    r = np.zeros(2)
+    ctrl = L1Batch([cfg], 2, dt)
+    f = np.array([[3.0, -1.5]])
+    r = np.zeros((1, 2))
     ctrl.reset(r)
     for _ in range(5000):
-        u = ctrl.step(ControlInput(r))
+        u, _ = ctrl.step(r)
         # the design model, integrated exactly for u held
         phi = math.exp(cfg.a_m * dt)
         r = phi * r + (phi - 1) / cfg.a_m * (u - f)
-    np.testing.assert_allclose(ctrl.eta_hat, f, rtol=1e-3)
-    np.testing.assert_allclose(ctrl.u, f, rtol=1e-3)
-    assert np.all(np.abs(ctrl.sigma_hat) > 0.1)
+    np.testing.assert_allclose(ctrl.eta_hat(), f, rtol=1e-3)
+    np.testing.assert_allclose(ctrl.u_now(), f, rtol=1e-3)
+    assert np.all(np.abs(ctrl.x[0, SG]) > 0.1)
 
 
 def test_pd_has_no_adaptive_part():
     """The pd controller's u is zero whatever r is."""
-    ctrl = make_controller("pd", ControllerConfig(), 3, 0.001)
-    np.testing.assert_array_equal(ctrl.step(ControlInput(np.array([1.0, -2.0, 3.0]))), np.zeros(3))
+    ctrl = make_batch_controller("pd", [ControllerConfig()] * 2, 3, 0.001)
+    u, u_dot = ctrl.step(np.array([[1.0, -2.0, 3.0], [0.5, 0.0, -7.0]]))
+    np.testing.assert_array_equal(u, np.zeros((2, 3)))
+    np.testing.assert_array_equal(u_dot, np.zeros((2, 3)))
 
 
 @pytest.mark.parametrize("field,value,message", [
@@ -213,73 +213,88 @@ def test_paper_predictor_gain():
 
 def test_live_retuning_keeps_estimates_and_u_continuous():
     """set_config with new Γ and ωc keeps θ̂, σ̂ and the filter state: u does not jump."""
-    ctrl = L1Controller(ControllerConfig(), 3, 0.001)
-    r = np.array([0.2, -0.1, 0.05])
+    ctrl = L1Batch([ControllerConfig()], 3, 0.001)
+    r = np.array([[0.2, -0.1, 0.05]])
     for _ in range(300):
-        u_before = ctrl.step(ControlInput(r))
-    theta = ctrl.theta_hat
-    ctrl.set_config(ctrl.config.replace(gamma=1e6, omega_c=8.0))
-    np.testing.assert_array_equal(ctrl.theta_hat, theta)
-    u_after = ctrl.step(ControlInput(r))
+        u_before, _ = ctrl.step(r)
+    theta = ctrl.x[0, TH].copy()
+    ctrl.set_config(0, ctrl.configs[0].replace(gamma=1e6, omega_c=8.0))
+    np.testing.assert_array_equal(ctrl.x[0, TH], theta)
+    u_after, _ = ctrl.step(r)
     assert np.max(np.abs(u_after - u_before)) < 0.05 * max(1e-9, np.max(np.abs(u_before)))
-    assert ctrl.config.gamma == 1e6 and ctrl._batch.configs[0].omega_c == 8.0
+    assert ctrl.configs[0].gamma == 1e6 and ctrl.configs[0].omega_c == 8.0
 
 
-SINGLE_RUN_TYPES = [k for k in CONTROLLER_TYPES if k not in MODEL_BASED]
+def _controller(kind: str, B: int = 1, n: int = 3):
+    """A controller of ``kind`` for B runs of the paper arm's n = 3 joints (the model-based ones get its model)."""
+    robot = load_robot("paper-arm")
+    return make_batch_controller(kind, [ControllerConfig()] * B, n, 0.001,
+                                 dynamics=lambda scale: RigidBodyDynamics(robot, scale))
 
 
-@pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
-def test_returned_arrays_are_read_only(kind):
-    """Writing to what step or a property returned raises, and the controller's state is unchanged."""
-    ctrl = make_controller(kind, ControllerConfig(), 3, 0.001)
-    r = np.array([0.2, -0.1, 0.05])
-    inp = ControlInput(r, f_true=np.array([1.0, 2.0, 3.0]))
-    for _ in range(3):
-        u = ctrl.step(inp)
-    names = ["u", "u_rate", "eta_hat", "r_tilde"] + (["r_hat", "theta_hat", "sigma_hat"] if kind == "l1" else [])
-    before = {name: getattr(ctrl, name).copy() for name in names}
-    for a in [u] + [getattr(ctrl, name) for name in names]:
-        with pytest.raises(ValueError, match="read-only"):
-            a[0] = 123.0
-    for name in names:
-        np.testing.assert_array_equal(getattr(ctrl, name), before[name])
-    np.testing.assert_array_equal(ctrl.u, u)
+def _inputs(seed: int, B: int = 1, n: int = 3) -> dict:
+    """Keyword inputs of one step: r, the true f and a joint state, seeded."""
+    from controllers import JointState
+    rng = np.random.default_rng(seed)
+    q, v, qd, qd_dot, qd_ddot = (0.2 * rng.normal(size=(B, n)) for _ in range(5))
+    return {"r": 0.2 * rng.normal(size=(B, n)), "f_true": rng.normal(size=(B, n)),
+            "joint": JointState(q, v, qd, qd_dot, qd_ddot)}
 
 
-def test_l1_state_is_copied_and_read_only():
-    """L1State copies the arrays it is given and exposes them read-only."""
-    rows = np.arange(10.0).reshape(5, 2)
-    state = L1State(*rows)
-    rows[:] = -1.0
-    np.testing.assert_array_equal(state.stacked(), np.arange(10.0).reshape(5, 2))
-    with pytest.raises(ValueError, match="read-only"):
-        state.theta_hat[0] = 1.0
-    with pytest.raises(InvalidParameter, match="L1State.sigma_hat"):
-        L1State(np.zeros(2), np.zeros(2), np.zeros(3), np.zeros(2), np.zeros(2))
+def _step(ctrl, inputs: dict):
+    return ctrl.step(inputs["r"], f_true=inputs["f_true"], joint=inputs["joint"])
 
 
-def test_make_controller_builds_every_type():
-    """Every model-free type builds a single-run controller of that kind; a model-based type (it
-    runs batched, given a model) and another name are refused, naming the allowed types."""
-    for kind in SINGLE_RUN_TYPES:
-        ctrl = make_controller(kind, ControllerConfig(), 2, 0.001)
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+def test_returned_arrays_are_the_callers(kind):
+    """Writing to what step, u_now and eta_hat returned leaves the controller unchanged (a twin fed the
+    same inputs steps to the same numbers), and later steps do not change what was returned."""
+    a, b = _controller(kind), _controller(kind)
+    for seed in range(3):
+        out_a, out_b = _step(a, _inputs(seed)), _step(b, _inputs(seed))
+    kept = [x.copy() for x in out_a]
+    returned = [*out_a, a.u_now(), a.eta_hat()]
+    for x in returned:
+        x[...] = 123.0
+    for seed in range(3, 6):
+        u_a, rate_a = _step(a, _inputs(seed))
+        u_b, rate_b = _step(b, _inputs(seed))
+        np.testing.assert_array_equal(u_a, u_b)
+        np.testing.assert_array_equal(rate_a, rate_b)
+        np.testing.assert_array_equal(a.eta_hat(), b.eta_hat())
+        np.testing.assert_array_equal(a.r_tilde, b.r_tilde)
+    np.testing.assert_array_equal(out_b[0], kept[0])
+    np.testing.assert_array_equal(out_b[1], kept[1])
+
+
+def test_make_batch_controller_builds_every_type_as_the_protocol():
+    """Every type builds a BatchController of that kind with the flags it needs and a servo gain per
+    run; a model-based type without a model source, and another name, are refused, naming what is allowed."""
+    for kind in CONTROLLER_TYPES:
+        ctrl = _controller(kind, B=2)
+        assert isinstance(ctrl, BatchController)
         assert ctrl.kind == kind and ctrl.needs_true_f == (kind == "reference-system")
-    for kind in ("pid", *MODEL_BASED):
-        with pytest.raises(InvalidParameter, match=r"controller.type: expected l1 \| l1-pc \| mrac \| pd \| "
-                                                   r"reference-system \(a single-run, model-free type\), got '"):
-            make_controller(kind, ControllerConfig(), 2, 0.001)
+        assert ctrl.needs_model == (kind in ("computed-torque", "slotine-li"))
+        expected = {"computed-torque": 0.0, "slotine-li": -5.0}.get(kind, ControllerConfig().a_m)
+        assert ctrl.servo_gains().tolist() == [expected, expected]
+    with pytest.raises(InvalidParameter, match=r"^controller.type: expected l1 \| .*reference-system.*, got 'pid'$"):
+        make_batch_controller("pid", [ControllerConfig()], 2, 0.001)
+    with pytest.raises(InvalidParameter, match=r"^dynamics: expected a model source: slotine-li is model-based"):
+        make_batch_controller("slotine-li", [ControllerConfig()], 2, 0.001)
 
 
 def test_reference_system_needs_f_true():
-    """The reference system refuses a ControlInput without f_true, naming the field."""
-    ctrl = make_controller("reference-system", ControllerConfig(), 2, 0.001)
-    with pytest.raises(InvalidParameter, match=r"^ControlInput.f_true: expected the true f"):
-        ctrl.step(ControlInput(np.zeros(2)))
+    """The reference system refuses a step without f_true, naming the argument."""
+    ctrl = _controller("reference-system", n=2)
+    with pytest.raises(InvalidParameter, match=r"^f_true: expected the true f"):
+        ctrl.step(np.zeros((1, 2)))
 
 
-@pytest.mark.parametrize("kind", SINGLE_RUN_TYPES)
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
 def test_step_rejects_r_of_the_wrong_shape(kind):
-    """step checks that r has one entry per joint."""
-    ctrl = make_controller(kind, ControllerConfig(), 2, 0.001)
-    with pytest.raises(InvalidParameter, match=r"ControlInput.r: expected an array of shape \(2,\)"):
-        ctrl.step(ControlInput(np.zeros(3), f_true=np.zeros(2)))
+    """step checks that r has one row per run and one entry per joint."""
+    ctrl = _controller(kind, B=2)
+    bad = _inputs(0, B=2)
+    bad["r"] = np.zeros((2, 2))
+    with pytest.raises(InvalidParameter, match=r"^r: expected an array of shape \(2, 3\)"):
+        _step(ctrl, bad)

@@ -12,20 +12,20 @@ from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.errors import ScenarioError
 from app.sim import run_scenario
-from controllers import ControlInput, ControllerConfig, make_controller
+from controllers import ControllerConfig, make_batch_controller
 
 
 def _against_constant_disturbance(f: np.ndarray, samples: int, dt: float = 0.001):
     """The controller closed around ṙ = a_m r + u − f, each sample solved exactly for u held."""
     cfg = ControllerConfig()
-    ctrl = make_controller("l1-pc", cfg, len(f), dt)
-    r = np.zeros(len(f))
+    ctrl = make_batch_controller("l1-pc", [cfg], len(f), dt)
+    r = np.zeros((1, len(f)))
     ctrl.reset(r)
     etas = []
     a, e = cfg.a_m, math.exp(cfg.a_m * dt)
     for _ in range(samples):
-        u = np.array(ctrl.step(ControlInput(r)))
-        etas.append(np.array(ctrl.eta_hat))
+        u = ctrl.step(r)[0]
+        etas.append(ctrl.eta_hat()[0])
         r = e * r + (e - 1.0) / a * (u - f)  # exact for u and f held over the sample
     return ctrl, etas, cfg
 
@@ -47,7 +47,7 @@ def test_estimate_and_u_converge_to_a_constant_disturbance():
     f = np.array([1.5, -0.7])
     ctrl, etas, _ = _against_constant_disturbance(f, 3000)
     np.testing.assert_allclose(etas[-1], f, rtol=2e-2)
-    np.testing.assert_allclose(ctrl.u, f, rtol=2e-2)
+    np.testing.assert_allclose(ctrl.u_now()[0], f, rtol=2e-2)
 
 
 def test_l1_pc_tracks_the_sinusoid_comparably_to_l1():

@@ -7,7 +7,7 @@ import numpy as np
 from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.sim import run_batch
-from controllers import L1Batch, ControllerConfig, MRACBatch, make_controller
+from controllers import L1Batch, ControllerConfig, MRACBatch, make_batch_controller
 
 # dt = 0.25 ms: at Γ = 1e5 MRAC is stable without delay only below ~0.5 ms (at 1 ms it diverges in
 # 0.07 s: the adaptation loop's bandwidth reaches the yaw joint's 5e-4 kg m² unfiltered), and at
@@ -23,12 +23,12 @@ def _run(kind: str, *over: str):
 
 def test_mrac_u_is_the_estimate_of_the_last_sample():
     """After every sample, the u the next sample returns is η̂ = θ̂ ρ + σ̂ (u̇ = 0): no filter."""
-    ctrl = make_controller("mrac", ControllerConfig(), 3, 0.001)
+    ctrl = make_batch_controller("mrac", [ControllerConfig()], 3, 0.001)
     rng = np.random.default_rng(0)
     for _ in range(20):
-        u = ctrl._batch.step(rng.normal(0.0, 0.3, (1, 3)))[0]
-        np.testing.assert_allclose(ctrl._batch.u_now(), ctrl._batch.eta_hat(), rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(ctrl._batch.x[:, 4], 0.0)
+        u = ctrl.step(rng.normal(0.0, 0.3, (1, 3)))[0]
+        np.testing.assert_allclose(ctrl.u_now(), ctrl.eta_hat(), rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(ctrl.x[:, 4], 0.0)
     assert ctrl.kind == "mrac" and u.shape == (1, 3)
 
 

@@ -17,7 +17,7 @@ import pinocchio as pin
 from app.analysis.summary import summarize
 from app.config import for_robot, load_scenario
 from app.sim import run_scenario
-from controllers import ControlInput, ControllerConfig, L1Controller
+from controllers import ControllerConfig, L1Batch
 from robots import Plant, load_robot
 
 from .bench_batch import batched_bench, format_batched
@@ -97,11 +97,11 @@ def _component_times() -> dict:
         aba_by_robot[name] = 1e6 * (time.perf_counter() - t0) / n
     robot = load_robot("paper-arm")
     tau = np.zeros(3)
-    ctrl = L1Controller(ControllerConfig(), 3, 0.001)
-    inp = ControlInput(np.array([0.1, -0.2, 0.05]))
+    ctrl = L1Batch([ControllerConfig()], 3, 0.001)
+    r = np.array([[0.1, -0.2, 0.05]])
     t0 = time.perf_counter()
     for _ in range(n):
-        ctrl.step(inp)
+        ctrl.step(r)
     c = (time.perf_counter() - t0) / n
     plant = Plant(robot, [0.3, 0.4, 0.5])
     plant.set_servo(5.0, 5.0)

@@ -7,8 +7,9 @@ u_T = u + g r is closed continuously inside the plant integration (a fast joint 
 stiffness −g Λ, damping −g on the measured state; g = A_m for L1, −K_D for Slotine–Li, 0 for
 computed torque: the controller's ``servo_gains``) unless the run's delay applies to the total
 torque, in which case the sampled u_T goes through the delay line (docs/model.md#delay).
-The model-based controllers also read the joint state (``JointState``) and are given the robot's
-dynamics (``RigidBodyDynamics``, ``dynamics``).
+The controller is any ``controllers.BatchController`` (the interface this engine calls); the
+model-based ones also read the joint state (``JointState``) and are given the robot's dynamics
+(``RigidBodyDynamics``, ``dynamics``).
 
 Every array has a leading run axis; a single run is a batch of one (``Simulation``). A run that
 diverges is frozen with its status, time and reason; the others go on. Runs in one batch share
@@ -21,7 +22,7 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import AppError, quoted
-from controllers import JointState, make_batch_controller
+from controllers import BatchController, JointState, make_batch_controller
 from robots import BatchPlant, RigidBodyDynamics, Robot, RobotError
 
 from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
@@ -93,15 +94,20 @@ class BatchSimulation:
                 raise AppError(f"controller.computed_torque.payload_scale: {exc}") from None
         return self._models[payload_scale]
 
-    def new_controller(self, kind: str):
+    def new_controller(self, kind: str) -> BatchController:
         """A controller of type ``kind`` for every run's config (the model-based ones get ``dynamics``)."""
         return make_batch_controller(kind, self.configs, self.n, self.dt, dynamics=self.dynamics)
 
-    def set_controller(self, kind: str, r0: np.ndarray) -> None:
-        """Swap every run's controller for a new one of type ``kind`` started from r = r0 (B, n)."""
-        new = self.new_controller(kind)
+    def set_controller(self, controller: str | BatchController, r0: np.ndarray) -> None:
+        """Swap every run's controller, started from r = r0 (B, n), for a new one of the type named
+        ``controller`` or for ``controller`` itself (a ``BatchController`` of B runs of n joints, e.g.
+        a law of your own: examples/custom_controller.py)."""
+        new = self.new_controller(controller) if isinstance(controller, str) else controller
+        if not isinstance(new, BatchController) or (new.B, new.n) != (self.B, self.n):
+            raise AppError(f"controller: expected a controller type name or a BatchController of {self.B} runs of "
+                           f"{self.n} joints, got {quoted(type(new).__name__)}")
         new.reset(r0)
-        self.controller, self.kind = new, kind
+        self.controller, self.kind = new, new.kind
         self.sync_servo()
 
     @property
@@ -116,8 +122,7 @@ class BatchSimulation:
         (``servo_gains``) — for every run except those whose delay applies to u_T, which is then
         sampled and held. Also the per-run flags the step reads (they change only here: at the
         start, on a live change and on a new controller)."""
-        gains = getattr(self.controller, "servo_gains", None)
-        self.servo = np.array(gains() if gains is not None else self.a_m, dtype=float)  # [N m s/rad] (B,)
+        self.servo = np.array(self.controller.servo_gains(), dtype=float)  # [N m s/rad] (B,)
         self._lam2, self._g2 = self.lam[:, None], self.servo[:, None]
         delayed = self.delay.steps > 0
         self.total_through_delay = self.applies_total & delayed
@@ -194,8 +199,8 @@ class BatchSimulation:
         if self._any_fed:  # the u the plant receives this period, for the runs whose predictor sees it
             u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], self.controller.u_now())
         everyone = self.n_active == self.B
-        model = {"joint": JointState(q, v_meas, qd, qd_dot, qd_ddot)} if self.controller.needs_model else {}
-        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active, **model)
+        joint = JointState(q, v_meas, qd, qd_dot, qd_ddot) if self.controller.needs_model else None
+        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active, joint=joint)
         u_total = u + g * r
         tau_ext = self.source.external_torque()
         if tau_ext is not None:
