@@ -25,6 +25,8 @@ from .filters import SecondOrderLowPass
 from .controller_config import ControllerConfig
 from .projection import projection
 
+_max = np.maximum.reduce  # ndarray.max without its Python wrapper (the hot path's reductions)
+
 # rows of the stacked state x = [r̂; θ̂; σ̂; u; u̇] that the closed-form map acts on
 R, TH, SG, U, UD = range(5)
 
@@ -73,6 +75,7 @@ class L1Batch:
         self._A = np.zeros((self.B, 5, 5))
         self._b = np.zeros((self.B, 5))
         self._w = np.zeros((self.B, 5))
+        self._b3, self._w3 = self._b[..., None], self._w[..., None]  # views, (B, 5, 1)
         self._rho_built = np.full(self.B, np.nan)  # ρ each run's (A, b, w) was built for
         self._folded_built = True
         for k, c in enumerate(configs):
@@ -142,37 +145,41 @@ class L1Batch:
         """
         check_rows("r", r, self._shape)
         x = self.x
-        r_norm = np.abs(r).max(axis=1)
+        r_norm = _max(np.abs(r), axis=1)
         if self._all_running_max:
             rho = np.maximum(self.rho, r_norm)
         else:
             rho = np.where(self._running_max, np.maximum(self.rho, r_norm), r_norm)
         r_tilde = x[:, R] - r
-        u, u_dot = x[:, U].copy(), x[:, UD].copy()
-        free = np.abs(x[:, TH:U]).max(axis=(1, 2)) < self._inner
+        u, u_dot = x[:, U], x[:, UD]  # views of the state before this sample, which no one writes again
+        free = _max(np.abs(x[:, TH:U]), axis=(1, 2)) < self._inner
         if active is not None:
             rho = np.where(active, rho, self.rho)
             r_tilde = np.where(active[:, None], r_tilde, self.r_tilde)
             free &= active
-            projected = active & ~free
-        else:
-            projected = ~free
         folded = u_pred is None
-        all_free = bool(free[0]) if self.B == 1 else bool(free.all())  # (indexing is faster for one run)
-        if all_free or free.any():
+        if bool(free[0]) if self.B == 1 else bool(free.all()):  # every run free (indexing is faster for one)
             self._build(free, rho, folded)
             new = np.matmul(self._A, x)
-            new += self._b[..., None] * r[:, None]
+            new += self._b3 * r[:, None]
             if not folded:
-                new += self._w[..., None] * u_pred[:, None]
-            if all_free:
-                self.x = x = new
-            else:
+                new += self._w3 * u_pred[:, None]
+            self.x = new
+        else:
+            x = x.copy()  # a new state: u and u̇ stay views of the old one
+            if free.any():
+                self._build(free, rho, folded)
+                new = np.matmul(self._A, x)
+                new += self._b3 * r[:, None]
+                if not folded:
+                    new += self._w3 * u_pred[:, None]
                 x[free] = new[free]
-        if not all_free and projected.any():
-            idx = np.flatnonzero(projected)
-            up = (u if folded else u_pred)[idx]
-            x[idx] = self._projected_step(idx, x[idx], r[idx], r_tilde[idx], rho[idx], up)
+            projected = ~free if active is None else active & ~free
+            if projected.any():
+                idx = np.flatnonzero(projected)
+                up = (u if folded else u_pred)[idx]
+                x[idx] = self._projected_step(idx, x[idx], r[idx], r_tilde[idx], rho[idx], up)
+            self.x = x
         self.rho = rho
         self.r_tilde = r_tilde
         return u, u_dot

@@ -86,6 +86,8 @@ class BatchPlant:
         self._friction_pin = robot.to_pin(robot.friction)
         self._gravity = np.tile(g, (self.batch_size, 1))  # [m/s²] apparent gravity g − a_base per run
         self._tau_ext = np.zeros((self.batch_size, nv))  # [N m] Pinocchio order
+        self._has_ext = False
+        self._plan_key = None
         self._shape = (self.batch_size, nv)
         self._frozen = np.zeros(self.batch_size, dtype=bool)
         self.set_servo(0.0, 0.0)
@@ -131,6 +133,12 @@ class BatchPlant:
             return self.robot.to_pin(x)  # a copy: the caller may write to it
         return self.robot.to_pin(self._rows(x, what, self.batch_size))
 
+    def _public_rows(self, x, what: str) -> np.ndarray:
+        """x as a (B, nv) float array in public order: itself if it is one already (not written to), else checked."""
+        if type(x) is np.ndarray and x.shape == self._shape and x.dtype == np.float64:
+            return x
+        return self._rows(x, what, self.batch_size)
+
     def _mask(self, runs, what: str) -> np.ndarray:
         """A (B,) bool mask from a mask, one run index or an index array."""
         B = self.batch_size
@@ -153,6 +161,7 @@ class BatchPlant:
         self._v = np.zeros_like(self._q) if v0 is None else self._to_pin_rows(v0, "v0")
         self._a = np.zeros_like(self._q)
         self._t = np.full(B, float(t))  # [s] per run: frozen runs keep their time
+        self._elapsed = 0.0  # [s] advanced by every run since _t was last brought up to date
         self._frozen[:] = False
         self._any_frozen = False
 
@@ -179,7 +188,7 @@ class BatchPlant:
     @property
     def t(self) -> np.ndarray:
         """Time [s] of each run, (B,) (a copy)."""
-        return self._t.copy()
+        return self._t + self._elapsed
 
     @property
     def frozen(self) -> np.ndarray:
@@ -206,6 +215,7 @@ class BatchPlant:
         self._D = D + self._friction_pin
         self._has_K = bool(np.any(K))
         self._has_D = bool(np.any(self._D))
+        self._K0, self._D0 = self._K[0], self._D[0]  # the single run's rows (views)
         self._armature_h = None  # h of the cached per-run armature
         self._armature = None
         self._classes = None  # partition of all runs for (armature, gravity)
@@ -225,13 +235,33 @@ class BatchPlant:
     def set_external_torque(self, tau_public) -> None:
         """External joint torque [N m] per run ((nv,) or (B, nv), e.g. Jᵀ F), held until changed."""
         self._tau_ext = self._to_pin_rows(tau_public, "external torque")
+        self._tau_ext_public = self.robot.to_public(self._tau_ext)  # added to the feed-forward before reordering
+        self._has_ext = bool(np.any(self._tau_ext))
 
     # -- dynamics ------------------------------------------------------------------------------
+    def _schedule(self, dt: float, substeps: int, rows) -> tuple:
+        """What a step of (dt, substeps) over ``rows`` needs that changes only with them, the servo
+        or the base motion: h, the ramp's (k + ½) per sub-step, the ABA solver (kept across steps)."""
+        key = (dt, substeps)
+        if self._armature_h != dt / substeps:
+            h = dt / substeps
+            self._armature = self._armature0 + h * self._D  # (B, nv) Pinocchio order
+            self._armature_h = h
+            self._classes = None
+        if rows is not None:
+            classes = self._aba.partition(self._armature[rows], self._gravity[rows])
+            return (dt / substeps, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
+        if self._classes is None or self._plan_key != key:  # kept until the servo, h or a base acceleration changes
+            self._classes = self._aba.partition(self._armature, self._gravity)
+            self._plan = (dt / substeps, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(self._classes, self.batch_size))
+            self._plan_key = key
+        return self._plan
+
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
         """Advance the runs that are ``active`` (default: all) and not frozen by dt [s] in ``substeps``
         equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc)."""
-        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1 \
-                or not dt > 0.0:
+        integer = substeps.__class__ is int or (isinstance(substeps, (int, np.integer)) and not isinstance(substeps, bool))
+        if not integer or substeps < 1 or not dt > 0.0:
             raise RobotError(f"plant step: expected dt > 0 and substeps >= 1, got dt={dt!r}, substeps={substeps!r}")
         if active is None and not self._any_frozen:
             rows = None
@@ -240,31 +270,24 @@ class BatchPlant:
             if not run.any():
                 return
             rows = None if run.all() else np.flatnonzero(run)
-        h = dt / substeps
-        ff = self._to_pin_rows(tau_ff, "tau_ff")
-        ff += self._tau_ext
-        rate = None if tau_ff_rate is None else self._to_pin_rows(tau_ff_rate, "tau_ff_rate") * h
-        if self._armature_h != h:
-            self._armature = self._armature0 + h * self._D  # (B, nv) Pinocchio order
-            self._armature_h = h
-            self._classes = None
-        if rows is not None:
-            classes = self._aba.partition(self._armature[rows], self._gravity[rows])
+        h, ramp, solve, single = self._schedule(dt, substeps, rows)
+        # the feed-forward at each sub-step's midpoint, ff + (k + ½) h rate, all at once in public
+        # order, then reordered once: (S, B, nv) Pinocchio order
+        ff = self._public_rows(tau_ff, "tau_ff")
+        if self._has_ext:
+            ff = ff + self._tau_ext_public
+        if tau_ff_rate is None:
+            taus = np.broadcast_to(ff, (substeps, *ff.shape))
         else:
-            if self._classes is None:  # kept until the servo, h or a base acceleration changes
-                self._classes = self._aba.partition(self._armature, self._gravity)
-            classes = self._classes
+            taus = ff + ramp * (self._public_rows(tau_ff_rate, "tau_ff_rate") * h)
+        taus = self.robot.to_pin(taus)
         q, v, K, D = self._q, self._v, self._K, self._D
         if rows is not None:
-            q, v, K, D, ff = q[rows], v[rows], K[rows], D[rows], ff[rows]
-            rate = None if rate is None else rate[rows]
-        solve, single = self._aba.solver(classes, q.shape[0])
+            q, v, K, D, taus = q[rows], v[rows], K[rows], D[rows], taus[:, rows]
         if single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
-            q, v, K, D, ff = q[0], v[0], K[0], D[0], ff[0]
-            rate = None if rate is None else rate[0]
+            q, v, K, D, taus = q[0], v[0], self._K0, self._D0, taus[:, 0]
         has_K, has_D = self._has_K, self._has_D
-        for k in range(substeps):
-            tau = ff if rate is None else ff + (k + 0.5) * rate
+        for tau in taus:
             if has_K:
                 tau = tau - K * q
             if has_D:
@@ -276,7 +299,9 @@ class BatchPlant:
             q, v, a = q[None], v[None], a[None]
         if rows is None:
             self._q, self._v, self._a = q, v, a
-            self._t += dt
+            self._elapsed += dt
         else:
             self._q[rows], self._v[rows], self._a[rows] = q, v, a
+            self._t += self._elapsed
+            self._elapsed = 0.0
             self._t[rows] += dt

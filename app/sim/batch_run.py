@@ -38,6 +38,7 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
     if keep:
         check_run_size(steps, n, sim.dt, B)
         arrays = {name: np.empty((steps, B, n)) for name in TRAJECTORY_FIELDS}
+        rows = tuple(arrays.items())  # (name, destination), bound once: the loop below is the hot path
     else:
         sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
     wall0 = time.perf_counter()
@@ -48,8 +49,8 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
         if on_step is not None:
             on_step()
         if keep:
-            for name in TRAJECTORY_FIELDS:
-                arrays[name][p] = last[name]
+            for name, dest in rows:
+                dest[p] = last[name]
         else:
             act = sim.active[:, None]
             e = last["q"] - last["qd"]

@@ -29,6 +29,8 @@ from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
 from .build import initial_q, resolve_joint_spec, robot_key
 from .divergence import DivergenceMonitor
 
+_max, _sum = np.maximum.reduce, np.add.reduce  # ndarray.max and .sum without their Python wrappers
+
 
 def batch_key(scenario: Scenario) -> tuple:
     """What runs of one batch must share (the robot: its name and variant, one model)."""
@@ -66,6 +68,7 @@ class BatchSimulation:
         self.lam = np.array([c.lam for c in self.configs])
         self.a_m = np.array([c.a_m for c in self.configs])
         self.bound = np.array([sc.sim.divergence_bound for sc in scenarios])
+        self._bound_min = float(self.bound.min())
         self.divergence = [DivergenceMonitor(b) for b in self.bound]  # widened by live reference jumps
         self.in_predictor = np.array([sc.delay.in_predictor for sc in scenarios], dtype=bool)
         self.applies_total = np.array([sc.delay.applies_to == "total" for sc in scenarios], dtype=bool)
@@ -123,7 +126,7 @@ class BatchSimulation:
         sampled and held. Also the per-run flags the step reads (they change only here: at the
         start, on a live change and on a new controller)."""
         self.servo = np.array(self.controller.servo_gains(), dtype=float)  # [N m s/rad] (B,)
-        self._lam2, self._g2 = self.lam[:, None], self.servo[:, None]
+        self._lam2, self._g2, self._neg_g2 = self.lam[:, None], self.servo[:, None], -self.servo[:, None]
         delayed = self.delay.steps > 0
         self.total_through_delay = self.applies_total & delayed
         self._any_total = bool(self.total_through_delay.any())
@@ -156,7 +159,10 @@ class BatchSimulation:
         """Freeze the active runs whose state diverged at the start of this period: a non-finite
         state, or |q − qd|∞ past the bound (widened for a while by a live reference jump:
         ``DivergenceMonitor``; without one the rule is exactly the scenario's bound)."""
-        err = np.abs(e).max(axis=1)
+        err = _max(np.abs(e), axis=1)
+        v_sum = _sum(v, axis=None)
+        if _max(err, axis=None) <= self._bound_min and v_sum - v_sum == 0.0:  # every run within, v finite
+            return
         v_sum = v.sum(axis=1)
         ok = (err + 0.0 * v_sum) <= self.bound  # a non-finite v makes the sum NaN, which fails
         if ok.all():
@@ -214,9 +220,11 @@ class BatchSimulation:
             u_applied, rate_applied = out[:, :n], out[:, n:]
         else:
             u_applied, rate_applied = u, u_rate
-        # u_T = u + g (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo
-        ff = u_applied + g * ((noise - qd_dot if noisy else -qd_dot) - lam * qd)
-        ff_rate = rate_applied + g * (-qd_ddot - lam * qd_dot)
+        # u_T = u + g (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo;
+        # g ((−a) − b) is (−g) (a + b) exactly (negation is exact), one operation fewer
+        neg_g = self._neg_g2
+        ff = u_applied + (g * ((noise - qd_dot) - lam * qd) if noisy else neg_g * (qd_dot + lam * qd))
+        ff_rate = rate_applied + neg_g * (qd_ddot + lam * qd_dot)
         if any_total:  # the sampled u_T, held over each period
             ff = np.where(total[:, None], u_applied, ff)
             ff_rate = np.where(total[:, None], 0.0, ff_rate)
