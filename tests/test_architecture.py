@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("robots", "controllers", "app")
 #: lower rank = lower layer; a module imports only modules of its own rank or lower
 RANKS = {"robots": 0, "controllers": 1, "app.errors": 2, "app.config": 3, "app.sim": 4, "app.analysis": 5,
-         "app.outputs": 6, "app.dashboard": 7, "app.cli": 8, "app": 9}
+         "app.outputs": 6, "app.dashboard": 7, "app.commands": 8, "app.cli": 9, "app": 10}
 MAX_LINES = 300
 
 
@@ -84,7 +84,7 @@ def test_no_import_circles():
 
 
 def test_imports_flow_down_the_wings():
-    """robots < controllers < app.errors < config < sim < analysis < outputs < dashboard < cli."""
+    """robots < controllers < app.errors < config < sim < analysis < outputs < dashboard < commands < cli."""
     upward = [(a, b) for a, targets in GRAPH.items() for b in targets if _rank(b) > _rank(a)]
     assert upward == []
 
@@ -113,5 +113,13 @@ def test_no_swallowed_errors_or_not_built_yet_guards():
 
 
 def test_the_graph_sees_function_level_imports():
-    """The checker itself: the CLI imports the dashboard only inside a function, and the graph has it."""
-    assert "app.dashboard.server" in GRAPH["app.cli"]
+    """The checker itself: the dashboard command imports the server only inside a function, and the graph has it."""
+    assert "app.dashboard.server" in GRAPH["app.commands.dashboard"]
+
+
+def test_the_cli_registers_every_command_module():
+    """Every module of app/commands/ with a ``register`` is a subcommand of app.cli (and no listed one is missing)."""
+    from app.cli import COMMANDS
+
+    modules = {p.stem for p in (ROOT / "app" / "commands").glob("*.py") if "def register(" in p.read_text()}
+    assert modules == set(COMMANDS)

@@ -9,6 +9,7 @@ import pytest
 
 from app.analysis import critical_search
 from app.analysis.critical_search import bracket_search, with_delay
+from app.analysis.delay_search_args import DelaySearchArgs
 from app.analysis.metrics import critical_delay
 from app.config import load_scenario
 from app.sim import run_scenario
@@ -33,7 +34,7 @@ def test_bracket_equals_bisection_on_a_known_boundary(monkeypatch, threshold, re
     sc = load_scenario("sinusoid", ["duration=1"])
     fake, calls = _fake_batch(threshold, sc.sim.dt)
     monkeypatch.setattr(critical_search, "run_batch", fake)
-    found = bracket_search(sc, None, resolution, high).found
+    found = bracket_search(sc, DelaySearchArgs(None, resolution, high)).found
     batches = list(calls)
     ref = critical_delay(lambda d: fake([with_delay(sc, d)])[0].status == "ok", 0.0, high, max(resolution, sc.sim.dt))
     assert (found.bounded_max, found.unbounded_min) == (ref.bounded_max, ref.unbounded_min) or (
@@ -44,7 +45,7 @@ def test_bracket_equals_bisection_on_a_known_boundary(monkeypatch, threshold, re
 def test_bracket_equals_bisection_on_the_simulation():
     """On the paper's sinusoid over 3 s both give the same 5 ms bracket."""
     sc = load_scenario("sinusoid")
-    found = bracket_search(sc, 3.0, 0.005, 0.4)
+    found = bracket_search(sc, DelaySearchArgs(3.0, 0.005, 0.4))
     ref = critical_delay(lambda d: run_scenario(with_delay(sc, d, 3.0), record_trajectory=False).status == "ok",
                          0.0, 0.4, 0.005)
     assert (found.found.bounded_max, found.found.unbounded_min) == (ref.bounded_max, ref.unbounded_min)

@@ -12,14 +12,16 @@ from pathlib import Path
 
 import pytest
 
+from app import cli
 from app.cli import main
 from app.config import safe_yaml
 from app.errors import AppError
 
 ROOT = Path(__file__).resolve().parents[1]
 #: raised and converted inside the app: argparse turns ArgumentTypeError into ``_Parser.error`` →
-#: UsageError; ``parse_yaml`` turns its loader's refusals into ScenarioError
-CONVERTED = {argparse.ArgumentTypeError, safe_yaml._Refused}
+#: UsageError; ``parse_yaml`` turns its loader's refusals into ScenarioError; SIGTERM is raised as
+#: ``cli.Terminated`` (an interrupt, so every cleanup path runs) and ``cli.main`` returns 143
+CONVERTED = {argparse.ArgumentTypeError, safe_yaml._Refused, cli.Terminated}
 
 
 def _raised_classes():

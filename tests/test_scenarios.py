@@ -138,11 +138,10 @@ def test_delay_on_total_torque_diverges_at_once():
 
 def test_critical_delay_rises_with_lower_filter_bandwidth():
     """As the paper reports (233 → 275 ms), lowering ωc from 12 to 8 raises the critical delay."""
-    from app.analysis.experiments import find_critical_delay
+    from app.analysis.experiments import DelaySearchArgs, find_critical_delay
 
-    fast = find_critical_delay(load_scenario("sinusoid"), horizon=12.0, resolution=0.01, high=0.4)
-    slow = find_critical_delay(load_scenario("sinusoid", ["controller.omega_c=8"]), horizon=12.0, resolution=0.01,
-                               high=0.4)
+    fast = find_critical_delay(load_scenario("sinusoid"), DelaySearchArgs(12.0, 0.01, 0.4))
+    slow = find_critical_delay(load_scenario("sinusoid", ["controller.omega_c=8"]), DelaySearchArgs(12.0, 0.01, 0.4))
     assert 0.15 < fast.bounded_max < slow.bounded_max < 0.4
 
 

@@ -9,7 +9,7 @@ import json
 import pytest
 
 from app.analysis import sweep_run
-from app.analysis.experiments import find_critical_delay
+from app.analysis.experiments import DelaySearchArgs, find_critical_delay
 from app.cli import main
 from app.config import load_scenario
 
@@ -52,7 +52,7 @@ def test_sweep_results_equal_l1arm_run_for_the_same_cells(tmp_path, capsys):
 
 def test_plan_runs_nothing(tmp_path, capsys, monkeypatch):
     """--plan prints cells, batches, runs and an estimate, and never calls the engine."""
-    monkeypatch.setattr(sweep_run, "run_batch", lambda *a, **k: pytest.fail("--plan ran a batch"))
+    monkeypatch.setattr(sweep_run, "run_group", lambda *a, **k: pytest.fail("--plan ran a batch"))
     plan = _sweep(capsys, _spec(tmp_path), "--plan", "--json", "--out", str(tmp_path / "o"))
     assert plan["cells"] == 12 and plan["batches"] == 2 and plan["runs"] == 12 and plan["estimated_wall_time"] > 0
     assert not (tmp_path / "o").exists()
@@ -116,7 +116,7 @@ def test_critical_delay_per_horizon_equals_find_critical_delay(tmp_path, capsys)
     row, = _sweep(capsys, _spec(tmp_path, text), "--workers", "1", "--json")["results"]
     sc = load_scenario("sinusoid", ["duration=1"])
     for h in (0.5, 1.0):
-        expected = find_critical_delay(sc, h, 0.01, 0.4).bounded_max
+        expected = find_critical_delay(sc, DelaySearchArgs(h, 0.01, 0.4)).bounded_max
         assert row["critical_delay"][format(h, "g")] == pytest.approx(expected, abs=1e-9)
 
 
@@ -144,7 +144,7 @@ BAD = [
 @pytest.mark.parametrize("text,message", BAD, ids=[m for _, m in BAD])
 def test_bad_specs_exit_2_with_one_line(tmp_path, capsys, monkeypatch, text, message):
     """Each bad spec is one line on stderr naming the key, exit 2, and no run starts."""
-    monkeypatch.setattr(sweep_run, "run_batch", lambda *a, **k: pytest.fail("a run started"))
+    monkeypatch.setattr(sweep_run, "run_group", lambda *a, **k: pytest.fail("a run started"))
     assert main(["sweep", _spec(tmp_path, text)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("l1arm: error: ") and err.count("\n") == 1 and message in err, err

@@ -16,9 +16,9 @@ import math
 import numpy as np
 
 from app.config import Scenario
-from app.errors import UsageError
 from app.sim import run_batch
 
+from .delay_search_args import DelaySearchArgs
 from .metrics import CriticalDelay
 
 POINTS = 16  # delays per round
@@ -49,14 +49,10 @@ class DelaySearch:
     simulated_seconds: float  # [s] summed over every run of the search
 
 
-def bracket_search(scenario: Scenario, horizon: float | None = None, resolution: float = 0.001,
-                   high: float = 0.5, points: int = POINTS) -> DelaySearch:
+def bracket_search(scenario: Scenario, args: DelaySearchArgs, points: int = POINTS) -> DelaySearch:
     """Bounded = the run ends with status ok; one ``run_batch`` (no trajectories) per round."""
-    if not resolution > 0.0:
-        raise UsageError(f"resolution: expected a number > 0, got {resolution!r}")
-    if not high > 0.0:
-        raise UsageError(f"delay bracket: expected 0 <= low < high, got [0, {high!r}]")
-    res = max(resolution, scenario.sim.dt)
+    horizon, high = args.horizon_for(scenario), args.high
+    res = max(args.resolution, scenario.sim.dt)
     top = high / res  # the bracket's upper end in grid units (not always a grid point)
     runs, rounds, simulated = 0, 0, 0.0
 

@@ -11,16 +11,21 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import signal
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
 from app.config import Scenario
-from app.sim import group_batches, run_batch
+from app.errors import AppError
+from app.sim import group_batches
+from app.sim.batch_run import run_group
 
 from .critical_search import POINTS, bracket_search
+from .parent_guard import die_with_parent
 from .summary import finite_or_none, summarize
 from .sweep_spec import Cell, CriticalDelaySpec, SweepSpec
 
@@ -67,7 +72,7 @@ def run_unit(index: int, cells: list[tuple[int, dict, Scenario]], metrics: tuple
     """Run one unit (in a worker process): a row per cell, {cell, axis values..., metrics...}."""
     wall0 = time.perf_counter()
     scenarios = [sc for _, _, sc in cells]
-    results = run_batch(scenarios, record_trajectory=False)
+    results = run_group(scenarios, record_trajectory=False)  # plan_units grouped them: one batch
     runs, simulated = len(results), sum(r.sim_time for r in results)
     rows = []
     for (cell, values, sc), res in zip(cells, results):
@@ -76,9 +81,9 @@ def run_unit(index: int, cells: list[tuple[int, dict, Scenario]], metrics: tuple
         row.update({m: summary[m] for m in metrics if m != "critical_delay"})
         if critical is not None:
             found = {}
-            for h in critical.horizons:
-                horizon = sc.duration if h is None else h
-                search = bracket_search(sc, horizon, critical.resolution, critical.max)
+            for args in critical.searches:
+                horizon = args.horizon_for(sc)
+                search = bracket_search(sc, args)
                 runs, simulated = runs + search.found.runs, simulated + search.simulated_seconds
                 found[_critical_key(horizon)] = finite_or_none(round(search.found.bounded_max, 9))  # k × res
             row["critical_delay"] = next(iter(found.values())) if len(found) == 1 else found
@@ -109,41 +114,50 @@ def estimate(spec: SweepSpec, cells: list[Cell], units: list[Unit], workers: int
 
 
 def execute(spec: SweepSpec, cells: list[Cell], units: Iterable[Unit], workers: int,
-            on_done: Callable[[UnitResult], None], client=None) -> None:
+            on_done: Callable[[UnitResult], None], client=None, on_wait: Callable[[str], None] = lambda m: None,
+            worker_wait_s: float | None = None) -> None:
     """Run ``units``, calling ``on_done`` in the parent as each finishes (in any order): on a Dask
-    ``client`` (``scheduler.connect``) when given, else in ``workers`` local processes."""
+    ``client`` (``scheduler.connect``) when given, else in ``workers`` local processes. A worker
+    process that dies ends the sweep with ``WorkerDied`` (the finished units were handed over)."""
     units = list(units)
     if client is not None:
-        from distributed import as_completed  # only with --scheduler
+        from .scheduler import run_on_cluster  # only with --scheduler
 
-        futures = [client.submit(run_unit, *_unit_args(spec, cells, u), pure=False) for u in units]
-        try:
-            for future in as_completed(futures, loop=client.loop):
-                on_done(future.result())
-        finally:
-            client.cancel(futures)
+        run_on_cluster(client, [(run_unit, _unit_args(spec, cells, u)) for u in units], on_done, on_wait,
+                       worker_wait_s)
         return
     if workers <= 1 or len(units) <= 1:
         for unit in units:
             on_done(run_unit(*_unit_args(spec, cells, unit)))
         return
     pool = ProcessPoolExecutor(min(workers, len(units)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_ignore_sigint)
+                               initializer=worker_init, initargs=(os.getpid(),))
     try:
         pending = {pool.submit(run_unit, *_unit_args(spec, cells, u)) for u in units}
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 on_done(future.result())
-    except BaseException:  # Ctrl-C or a failing unit: nothing queued starts, the running units stop
+    except BrokenProcessPool:
+        _stop_workers(pool)
+        raise WorkerDied() from None
+    except BaseException:  # Ctrl-C, SIGTERM or a failing unit: nothing queued starts, the running units stop
         _stop_workers(pool)
         raise
     pool.shutdown()
 
 
-def _ignore_sigint() -> None:
-    """In a worker: Ctrl-C is the parent's to handle (it stops the workers and keeps what finished)."""
+class WorkerDied(AppError):
+    def __init__(self):
+        super().__init__("a worker process died (killed, or out of memory); every batch finished before is "
+                         "written whole: run the same command with --resume to continue")
+
+
+def worker_init(parent_pid: int) -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers and keeps what finished), and
+    the worker ends with its parent, however the parent ends (``die_with_parent``)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(parent_pid)
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:

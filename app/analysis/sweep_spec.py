@@ -15,19 +15,22 @@ error is a ``ScenarioError`` naming the spec file and the key (``grid.controller
 
 from __future__ import annotations
 
-import json
 import math
+import re
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
 
 import numpy as np
 
-from app.config import SCENARIO_DIR, Scenario, load_scenario
+from app.config import SCENARIO_DIR, Scenario
 from app.config.safe_yaml import read_yaml_file
+from app.config.scenario import read_raw, scenario_from_dict, scenario_source, with_overrides
 from app.config.strict_yaml import parse_override
 from app.errors import ScenarioError, UsageError, quoted
 from app.sim.build import load_scenario_robot
+
+from .delay_search_args import DelaySearchArgs, DelaySearchArgumentError
 
 #: what a cell can report: summary metrics of its run, and its critical delay (a bracket search)
 METRICS = ("status", "diverged_at", "sim_time", "rms_error", "max_rms_error", "max_abs_u", "max_abs_u_total",
@@ -39,11 +42,28 @@ MAX_CELLS = 100_000
 STUDY_DIR = SCENARIO_DIR.with_name("studies")  # the built-in studies, app/config/studies/*.yaml
 
 
+#: a number YAML 1.1 reads as a string (1e7, 1.0e7: an exponent without a dot or a sign): a person means a number
+_YAML11_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
+MAX_EXPONENT = 300  # logspace exponents beyond this are not a finite float
+
+
 @dataclass(frozen=True)
 class CriticalDelaySpec:
-    horizons: tuple[float | None, ...] = (None,)  # [s] None: the cell's duration
-    resolution: float = 0.001  # [s]
-    max: float = 0.5  # [s] the bracket's upper end
+    """One search per horizon (None: the cell's duration), each validated by ``DelaySearchArgs``."""
+
+    searches: tuple[DelaySearchArgs, ...] = (DelaySearchArgs(),)
+
+    @property
+    def horizons(self) -> tuple[float | None, ...]:
+        return tuple(a.horizon for a in self.searches)
+
+    @property
+    def resolution(self) -> float:  # [s] the same for every horizon
+        return self.searches[0].resolution
+
+    @property
+    def max(self) -> float:  # [s] the bracket's upper end, the same for every horizon
+        return self.searches[0].high
 
 
 @dataclass(frozen=True)
@@ -70,13 +90,18 @@ class SweepSpec:
         return math.prod(len(v) for v in self.axes.values())
 
     def cells(self) -> list[Cell]:
-        """Every cell, its scenario built and validated (errors name the spec and the key)."""
-        base = [_override(k, v) for k, v in self.fixed.items()]
+        """Every cell, its scenario built once and validated (errors name the spec and the key). The base
+        scenario is read and parsed once, the fixed overrides applied once; axis values are passed as values."""
+        try:
+            path = scenario_source(self.scenario)
+            base = with_overrides(read_raw(path), list(self.fixed.items()))
+        except ScenarioError as exc:
+            raise ScenarioError(self.source, ("set." if exc.key in self.fixed else "") + exc.key, exc.message) from None
         out = []
         for i, combo in enumerate(product(*self.axes.values())):
             values = dict(zip(self.axes, combo))
             try:
-                sc = load_scenario(self.scenario, base + [_override(k, v) for k, v in values.items()])
+                sc = scenario_from_dict(base, str(path), list(values.items()))
             except ScenarioError as exc:
                 where = "grid." if exc.key in self.axes else "set." if exc.key in self.fixed else ""
                 raise ScenarioError(self.source, where + exc.key, exc.message) from None
@@ -91,10 +116,6 @@ class SweepSpec:
         for cell in out[:1]:
             _check_critical(self, cell.scenario)
         return out
-
-
-def _override(key: str, value) -> str:
-    return f"{key}={json.dumps(value)}"  # JSON is YAML: lists, strings and numbers survive as they are
 
 
 def _fail(source: str, key: str, message: str):
@@ -113,7 +134,7 @@ def _axis(source: str, key: str, spec) -> tuple[list, bool]:
     if isinstance(spec, list):
         if not spec:
             _fail(source, where, "expected at least one value, got an empty list")
-        return list(spec), False
+        return [float(v) if isinstance(v, str) and _YAML11_NUMBER.match(v) else v for v in spec], False
     if isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in ("logspace", "linspace"):
         kind, args = next(iter(spec.items()))
         if not (isinstance(args, list) and len(args) == 3):
@@ -122,6 +143,9 @@ def _axis(source: str, key: str, spec) -> tuple[list, bool]:
         n = args[2]
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_CELLS:
             _fail(source, f"{where}.{kind}", f"expected a count in 1..{MAX_CELLS}, got {quoted(n)}")
+        if kind == "logspace" and max(abs(a), abs(b)) > MAX_EXPONENT:
+            _fail(source, f"{where}.{kind}", f"expected exponents in [-{MAX_EXPONENT}, {MAX_EXPONENT}] (10**x must "
+                                             f"be a finite number), got {quoted(args[:2])}")
         values = np.logspace(a, b, n) if kind == "logspace" else np.linspace(a, b, n)
         return [float(v) for v in values], kind == "logspace"
     _fail(source, where, f"expected a list of values, {{logspace: [a, b, n]}} or {{linspace: [a, b, n]}}, "
@@ -141,24 +165,23 @@ def _critical(source: str, raw) -> CriticalDelaySpec:
     horizons = raw.get("horizons", [raw["horizon"]] if "horizon" in raw else [None])
     if not isinstance(horizons, list) or not horizons:
         _fail(source, "critical_delay.horizons", f"expected a list of horizons [s], got {quoted(horizons)}")
-    horizons = tuple(None if h is None else _number(source, "critical_delay.horizons", h, True) for h in horizons)
-    resolution = _number(source, "critical_delay.resolution", raw.get("resolution", 0.001), True)
-    high = _number(source, "critical_delay.max", raw.get("max", 0.5), True)
-    if not resolution < high:
-        _fail(source, "critical_delay.resolution", f"expected a value below max ({high:g} s), got {resolution!r}")
-    return CriticalDelaySpec(horizons, resolution, high)
+    try:
+        return CriticalDelaySpec(tuple(DelaySearchArgs(h, raw.get("resolution", 0.001), raw.get("max", 0.5))
+                                       for h in horizons))
+    except DelaySearchArgumentError as exc:
+        _fail(source, _critical_key(exc.field), exc.message)
+
+
+def _critical_key(field_name: str) -> str:
+    return "critical_delay." + ("horizons" if field_name == "horizon" else field_name)
 
 
 def _check_critical(spec: SweepSpec, scenario: Scenario) -> None:
-    if spec.critical is None:
-        return
-    for h in spec.critical.horizons:
-        horizon = scenario.duration if h is None else h
-        if int(round(horizon / scenario.sim.dt)) < 1:
-            _fail(spec.source, "critical_delay.horizons", f"expected at least one control period, got {horizon!r} s")
-        if spec.critical.max > horizon:
-            _fail(spec.source, "critical_delay.max", f"expected a delay no longer than the horizon ({horizon:g} s), "
-                                                     f"got {spec.critical.max!r} s")
+    for search in spec.critical.searches if spec.critical is not None else ():
+        try:
+            search.horizon_for(scenario)
+        except DelaySearchArgumentError as exc:
+            _fail(spec.source, _critical_key(exc.field), exc.message)
 
 
 def spec_from_dict(raw, source: str, overrides: list[str] | None = None) -> SweepSpec:

@@ -19,7 +19,7 @@ from .safe_yaml import read_yaml_file
 from .sections import (BaseMotionSpec, CommandSpec, ControllerSpec, DelaySpec, InitialState, InteractionSpec,
                        NoiseSpec, ReferenceSpec, SimSpec, SwitchingSpec, WristSpec)
 from .strict_yaml import Invalid as _Invalid
-from .strict_yaml import apply_overrides, build
+from .strict_yaml import Override, apply_overrides, build, override_pair
 from .strict_yaml import finite as _finite
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
@@ -92,21 +92,25 @@ def _build(data: dict) -> Scenario:
     return build(Scenario, _variant.split(data))
 
 
-def scenario_from_dict(raw: dict, source: str, overrides: list[str] | None = None) -> Scenario:
+def with_overrides(raw: dict, overrides: list[Override]) -> dict:
+    """The scenario mapping ``raw`` with ``overrides`` applied, one at a time (``--set robot=ur5 --set
+    robot.armature=0.1`` makes robot a section again); not yet validated."""
     data = _variant.as_mapping(raw)
-    if overrides:
-        for text in overrides:  # one at a time: --set robot=ur5 --set robot.armature=0.1 makes robot a section again
-            data = _variant.as_mapping(apply_overrides(data, [text]))
-        try:
-            _build(data)
-        except _Invalid as exc:
-            in_override = any(t.split("=", 1)[0].strip() == exc.key or exc.key.startswith(t.split("=", 1)[0].strip())
-                              for t in overrides)
-            raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
+    for item in overrides:
+        data = _variant.as_mapping(apply_overrides(data, [item]))
+    return data
+
+
+def scenario_from_dict(raw: dict, source: str, overrides: list[Override] | None = None) -> Scenario:
+    """The scenario of mapping ``raw`` with ``overrides`` (text or (key, value) pairs), built once; an error
+    names ``--set`` when its key is an override's, else ``source``."""
+    data = with_overrides(raw, overrides or [])
     try:
         return _build(data)
     except _Invalid as exc:
-        raise ScenarioError(source, exc.key, exc.message) from None
+        keys = [override_pair(item)[0].strip() for item in overrides or []]
+        in_override = any(k == exc.key or exc.key.startswith(k) for k in keys)
+        raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
 
 
 def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:

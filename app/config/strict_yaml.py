@@ -134,10 +134,19 @@ def parse_override(text: str) -> tuple[str, object]:
     return key, value
 
 
-def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+#: an override: 'KEY=VALUE' text as --set gives it, or (key, value) already parsed (a sweep's axis value)
+Override = typing.Union[str, tuple]
+
+
+def override_pair(item: Override) -> tuple[str, object]:
+    """(key, value) of an override; text is parsed (``parse_override``), a pair is taken as it is."""
+    return item if isinstance(item, tuple) else parse_override(item)
+
+
+def apply_overrides(raw: dict, overrides: list[Override]) -> dict:
     out = _deep_copy(raw)
-    for text in overrides:
-        key, value = parse_override(text)
+    for item in overrides:
+        key, value = override_pair(item)
         parts = key.split(".")
         node = out
         for part in parts[:-1]:

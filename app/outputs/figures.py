@@ -20,7 +20,7 @@ from app.sim import RunResult  # noqa: E402
 from .atomic import write_atomic  # noqa: E402
 
 
-def _save(fig, path: Path, dpi: int = 110) -> None:
+def save_figure(fig, path: Path, dpi: int = 110) -> None:
     try:
         with write_atomic(path) as fh:
             fig.savefig(fh, format="png", dpi=dpi)
@@ -62,7 +62,7 @@ def plot_tracking(result: RunResult, path: Path, title: str | None = None) -> Pa
     fig.suptitle(title or f"{sc.name} — {result.robot}, {sc.controller.type}, delay {sc.delay.seconds * 1e3:g} ms "
                  f"({sc.delay.applies_to}), status {result.status}", fontsize=10)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return path
 
 
@@ -81,7 +81,7 @@ def plot_steps(results: dict[float, RunResult], path: Path) -> Path:
     axes[0][0].legend(fontsize=7)
     fig.suptitle("Fig. 3 — step references qd ≡ α (dashed), L1, paper arm", fontsize=10)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return path
 
 
@@ -123,7 +123,7 @@ def plot_switching(result: RunResult, path_fig8: Path, path_fig9: Path) -> list[
     fig.suptitle("Fig. 8 — switching between static positioning and command following "
                  "(vertical lines: black → follow, red → static)", fontsize=10)
     fig.tight_layout()
-    _save(fig, path_fig8)
+    save_figure(fig, path_fig8)
 
     fig = plt.figure(figsize=(6, 5.5))
     ax = fig.add_subplot(projection="3d")
@@ -136,7 +136,7 @@ def plot_switching(result: RunResult, path_fig8: Path, path_fig9: Path) -> list[
     ax.set_zlabel("z [m]")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 9 — end-effector path and the wrist's path", fontsize=10)
-    _save(fig, path_fig9)
+    save_figure(fig, path_fig9)
     return [path_fig8, path_fig9]
 
 
@@ -165,5 +165,5 @@ def plot_compare(results: list[RunResult], path: Path) -> Path:
     fig.suptitle(f"{sc.name} — {results[0].robot}: tracking error and total torque u_T per controller"
                  + (" (axes fit the runs that stayed bounded)" if ok and len(ok) < len(results) else ""), fontsize=10)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
     return path

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+#: the critical delay is reported at the last horizon, where it has settled (docs/measurements.md)
+CRITICAL_DELAY_HORIZONS_S = (20.0, 30.0, 45.0, 60.0)
 import math
 from dataclasses import dataclass
 

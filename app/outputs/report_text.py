@@ -5,8 +5,7 @@ from __future__ import annotations
 import platform
 
 from .paper_numbers import PAPER
-from .report_table import Row
-from .report_tracking import CRITICAL_DELAY_HORIZONS_S
+from .report_table import CRITICAL_DELAY_HORIZONS_S, Row
 
 
 def _disturbance_text(ctx: dict) -> str:

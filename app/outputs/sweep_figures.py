@@ -12,7 +12,7 @@ import numpy as np
 from app.analysis.sweep_spec import SweepSpec
 
 from .atomic import output_path
-from .figures import _save, plt
+from .figures import save_figure, plt
 from .sweep_files import flatten
 
 MAX_PANELS = 12
@@ -92,7 +92,7 @@ def _heatmaps(rows, spec, metric, xy, others, combos, path) -> None:
         ax.set_visible(False)
     fig.suptitle(f"{spec.name}: {metric}")
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def _lines(rows, spec, metric, ax_x, others, combos, path) -> None:
@@ -110,4 +110,4 @@ def _lines(rows, spec, metric, ax_x, others, combos, path) -> None:
     if others:
         ax.legend(fontsize=8)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)

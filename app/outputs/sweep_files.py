@@ -50,13 +50,14 @@ def to_csv(rows: list[dict]) -> str:
 class SweepFolder:
     """The ``--out`` folder of one sweep; ``rows`` by cell index (read back on ``resume``)."""
 
-    def __init__(self, out_dir: Path, spec: SweepSpec, resume: bool):
+    def __init__(self, out_dir: Path, spec: SweepSpec, resume: bool, cells: list | None = None):
         self.dir = check_out_dir(out_dir)
         self.spec_text = yaml.safe_dump(spec.raw, sort_keys=False, allow_unicode=True)
         self.rows: dict[int, dict] = {}
         jsonl = output_path(self.dir, "results", ".jsonl")
         if resume:
             self._read_back(jsonl)
+            self._keep_grid(cells)
         elif jsonl.exists():
             raise UsageError(f"--out {quoted(str(out_dir))} holds a sweep's results already: give --resume to "
                              "continue it, or another folder")
@@ -76,6 +77,13 @@ class SweepFolder:
                     self.rows[int(row["cell"])] = row
                 except (ValueError, KeyError, TypeError):
                     raise UsageError(f"--resume: {quoted(str(jsonl))} line {n} is not a result row") from None
+
+    def _keep_grid(self, cells: list | None) -> None:
+        """Drop rows read back that are not one of the grid's cells (index and axis values)."""
+        if cells is None:
+            return
+        self.rows = {k: row for k, row in self.rows.items()
+                     if 0 <= k < len(cells) and all(row.get(a) == v for a, v in cells[k].values.items())}
 
     def add(self, rows: list[dict]) -> None:
         """Join a finished unit's rows and write both result files whole."""

@@ -4,7 +4,7 @@ from .batch_parts import BatchDelayLine
 from .batch_run import group_batches, run_batch
 from .engine import BatchSimulation
 from .results import COMMAND_FIELDS, MODE_CODES, TRAJECTORY_FIELDS, CommandLog, CommandSample, RunResult, StepRecord
-from .runs import run_scenario
+from .scenario_run import run_scenario
 from .simulation import Simulation, make_simulation
 
 __all__ = ["COMMAND_FIELDS", "MODE_CODES", "TRAJECTORY_FIELDS", "BatchDelayLine", "BatchSimulation", "CommandLog",

@@ -87,11 +87,16 @@ def run_batch(scenarios: list[Scenario], record_trajectory: bool = True,
     robots = {} if robots is None else robots
     results: list[RunResult | None] = [None] * len(scenarios)
     for idx in group_batches(scenarios):
-        group = [scenarios[i] for i in idx]
-        robot = load_scenario_robot(group[0], robots)
-        sim = BatchSimulation(group, robot, tracking_source(robot))
-        steps = int(round(group[0].duration / sim.dt))
-        for i, res in zip(idx, record(sim, steps, record_trajectory)):
+        for i, res in zip(idx, run_group([scenarios[i] for i in idx], record_trajectory, robots)):
             results[i] = res
     return results
+
+
+def run_group(group: list[Scenario], record_trajectory: bool = True,
+              robots: dict[tuple, Robot] | None = None) -> list[RunResult]:
+    """One batch: scenarios already grouped (one ``batch_key``, as ``group_batches`` gives them) in lockstep."""
+    robot = load_scenario_robot(group[0], robots)
+    sim = BatchSimulation(group, robot, tracking_source(robot))
+    steps = int(round(group[0].duration / sim.dt))
+    return record(sim, steps, record_trajectory)
 

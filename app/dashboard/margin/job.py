@@ -8,12 +8,11 @@ the scenario at all); a result is shown only while the current settings have its
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from app.analysis.critical_search import with_delay
+from app.analysis.delay_search_args import DelaySearchArgs
 from app.config import Scenario
-from app.errors import AppError
 
 from ..live_scenario import scenario_for
 from ..params import RANGES, Settings
@@ -50,13 +49,11 @@ class MarginJob:
     high_s: float = HIGH_S
 
     def __post_init__(self):
-        for name in ("horizon_s", "resolution_s", "high_s"):
-            x = getattr(self, name)
-            if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
-                raise AppError(f"margin {name}: expected a finite number > 0, got {x!r}")
-        if not self.resolution_s < self.high_s <= self.horizon_s:
-            raise AppError(f"margin search: expected resolution < high <= horizon, got {self.resolution_s!r}, "
-                           f"{self.high_s!r}, {self.horizon_s!r} s")
+        _ = self.search_args  # validated by the one validator of a search's numbers (a UsageError)
+
+    @property
+    def search_args(self) -> DelaySearchArgs:
+        return DelaySearchArgs(self.horizon_s, self.resolution_s, self.high_s)
 
     @classmethod
     def for_settings(cls, settings: Settings, horizon_s: float | None = None, resolution_s: float = RESOLUTION_S,

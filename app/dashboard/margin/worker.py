@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import signal
 
-from app.analysis.experiments import find_critical_delay
+from app.analysis.experiments import DelaySearchArgs, find_critical_delay
 
 NICE = 10  # added to the server's niceness (lower priority)
 MAX_NICENESS = 19  # Linux's lowest priority
@@ -38,7 +38,7 @@ def first_line(exc: BaseException) -> str:
 
 def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
     """The dashboard's search: the one `l1arm critical-delay` runs."""
-    return find_critical_delay(scenario, horizon=horizon_s, resolution=resolution_s, high=high_s)
+    return find_critical_delay(scenario, DelaySearchArgs(horizon_s, resolution_s, high_s))
 
 
 def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, niceness: int,

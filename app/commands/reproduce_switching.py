@@ -7,10 +7,10 @@ from pathlib import Path
 from app.analysis.experiments import run_named
 from app.analysis.summary import summarize
 
-from .atomic import output_path
-from .figures import plot_switching
-from .paper_numbers import PAPER
-from .report_table import Row, switch_text
+from app.outputs.atomic import output_path
+from app.outputs.figures import plot_switching
+from app.outputs.paper_numbers import PAPER
+from app.outputs.report_table import Row, switch_text
 
 
 def switching_rows(out_dir: Path) -> tuple[list[Row], list[str], list[str]]:

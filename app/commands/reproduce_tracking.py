@@ -7,18 +7,16 @@ from typing import Callable
 
 import numpy as np
 
-from app.analysis.experiments import find_critical_delay, run_named
+from app.analysis.experiments import DelaySearchArgs, find_critical_delay, run_named
 from app.analysis.metrics import rms
 from app.analysis.summary import summarize
 from app.config import load_scenario
 from app.sim import RunResult
 
-from .figures import plot_steps, plot_tracking
-from .paper_numbers import PAPER
-from .report_table import Row, fmt, ms
+from app.outputs.figures import plot_steps, plot_tracking
+from app.outputs.paper_numbers import PAPER
+from app.outputs.report_table import CRITICAL_DELAY_HORIZONS_S, Row, fmt, ms
 
-#: the critical delay is reported at the last horizon, where it has settled (docs/measurements.md)
-CRITICAL_DELAY_HORIZONS_S = (20.0, 30.0, 45.0, 60.0)
 
 
 def u_ripple(result: RunResult, window: float = 0.5, after: float = 2.0) -> float:
@@ -108,14 +106,15 @@ def critical_delay_rows(rows: list[Row], ctx: dict, progress: Callable[[str], No
         by_horizon = {}
         for h in CRITICAL_DELAY_HORIZONS_S:
             progress(f"critical delay, ωc = {omega}, {h:g} s horizon (batched bracket search)")
-            by_horizon[h] = find_critical_delay(sc, horizon=h, resolution=0.001, high=high)
+            by_horizon[h] = find_critical_delay(sc, DelaySearchArgs(h, 0.001, high))
         last = by_horizon[CRITICAL_DELAY_HORIZONS_S[-1]]
         settled[omega] = last
         trend = ", ".join(f"{h:g} s: {ms(c.bounded_max)}" for h, c in by_horizon.items())
         rows.append(Row(f"critical delay, ωc = {omega}", "bounded ≤ / unbounded ≥ [ms]",
                         f"{ms(last.bounded_max)} / {ms(last.unbounded_min)}", f"unbounded at {paper_ms:g}",
                         f"sinusoid over {CRITICAL_DELAY_HORIZONS_S[-1]:g} s; bounded ≤ by horizon: {trend}"))
-    crit_total = find_critical_delay(load_scenario("sinusoid", ["delay.applies_to=total"]), resolution=0.001, high=0.05)
+    crit_total = find_critical_delay(load_scenario("sinusoid", ["delay.applies_to=total"]),
+                                     DelaySearchArgs(None, 0.001, 0.05))
     rows.append(Row("critical delay, delay on the total u_T", "bounded ≤ / unbounded ≥ [ms]",
                     f"{ms(crit_total.bounded_max)} / {ms(crit_total.unbounded_min)}", "—",
                     "the A_m r part through the delay on the nearly inertia-free yaw joint"))

@@ -8,6 +8,7 @@ the relative difference of every metric against the 0.5 % target.
 from __future__ import annotations
 
 import dataclasses
+import json
 import platform
 import time
 
@@ -23,8 +24,9 @@ from robots import Plant, load_robot
 from .bench_batch import batched_bench, format_batched
 from .bench_controllers import controllers_bench, format_controllers
 from .bench_sweep import format_sweep, sweep_bench
-from .paper_numbers import PAPER
+from app.outputs.paper_numbers import PAPER
 
+NAME = "bench"
 ACCURACY_TARGET = 0.005
 #: the paper's published value of a default-step metric, printed beside ours
 PAPER_METRICS = {("sinusoid", "max_rms_error"): PAPER.sinusoid_rms_rad,
@@ -151,3 +153,16 @@ def format_bench(b: dict) -> str:
     lines.append(format_controllers(b["controllers"]))
     lines.append(format_sweep(b["sweep"]))
     return "\n".join(lines)
+
+
+def register(sub) -> None:
+    bench = sub.add_parser(NAME, help="real-time factors, time per step, accuracy against a quarter step")
+    bench.add_argument("--json", action="store_true")
+    bench.add_argument("--quick", action="store_true", help="shorter runs (for smoke tests)")
+    bench.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    result = run_bench(quick=args.quick)
+    print(json.dumps(result) if args.json else format_bench(result))
+    return 0

@@ -10,11 +10,11 @@ from typing import Callable
 import numpy as np
 
 from app.analysis.compare import compare
-from app.analysis.experiments import find_critical_delay
+from app.analysis.experiments import DelaySearchArgs, find_critical_delay
 from app.config import load_scenario
 from controllers import CONTROLLER_TYPES
 
-from .report_tracking import CRITICAL_DELAY_HORIZONS_S
+from app.outputs.report_table import CRITICAL_DELAY_HORIZONS_S
 
 COMPARED = (("sinusoid", "sinusoid"), ("delay", "180 ms delay"), ("velocity-noise", "velocity noise"),
             ("base-motion", "base motion"))
@@ -122,8 +122,8 @@ def comparison_section(progress: Callable[[str], None] = lambda m: None) -> list
     crit = {}
     for kind in CONTROLLER_TYPES:
         progress(f"critical delay of {kind} ({horizon:g} s horizon)")
-        crit[kind] = find_critical_delay(load_scenario("sinusoid", [f"controller.type={kind}"]), horizon=horizon,
-                                         high=MAX_DELAY_S)
+        crit[kind] = find_critical_delay(load_scenario("sinusoid", [f"controller.type={kind}"]),
+                                         DelaySearchArgs(horizon, high=MAX_DELAY_S))
     lines = ["", "## Controllers compared", "",
              "Every controller type on the same arm, scenarios and disturbances (`l1arm compare SCENARIO`), the",
              "paper's settings for L1 and each baseline's documented defaults (docs/model.md#baselines). RMS",

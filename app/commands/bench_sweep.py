@@ -9,11 +9,10 @@ of 2 workers over 1. The results of every way are the same rows (the sweep tests
 from __future__ import annotations
 
 import io
-import json
 import tempfile
 from pathlib import Path
 
-from .sweep_command import run_sweep
+from .sweep import SweepResult, run_sweep
 
 SPEC = """name: bench-sweep
 scenario: sinusoid
@@ -25,11 +24,8 @@ metrics: [status, max_rms_error]
 """
 
 
-def _run(spec_path: str, **kwargs) -> dict:
-    out = io.StringIO()
-    run_sweep(spec_path, [], kwargs.get("workers"), None, True, False, False, kwargs.get("scheduler"),
-              stdout=out, stderr=io.StringIO())
-    return json.loads(out.getvalue())
+def _run(spec_path: str, **kwargs) -> SweepResult:
+    return run_sweep(spec_path, workers=kwargs.get("workers"), scheduler=kwargs.get("scheduler"), stderr=io.StringIO())
 
 
 def sweep_bench(quick: bool = False) -> dict:
@@ -43,16 +39,16 @@ def sweep_bench(quick: bool = False) -> dict:
         Path(spec_path).write_text(SPEC.format(duration=duration), encoding="utf-8")
         for workers in (1, 2):
             r = _run(spec_path, workers=workers)
-            rows.append({"how": "local processes", "workers": workers, "cells": r["cells"],
-                         "simulated_seconds": r["simulated_seconds"], "wall_time": r["wall_time"],
-                         "throughput": r["throughput"]})
+            rows.append({"how": "local processes", "workers": workers, "cells": r.cells,
+                         "simulated_seconds": r.simulated_seconds, "wall_time": r.wall_time,
+                         "throughput": r.throughput})
         for workers in (1, 2):
             with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                               dashboard_address=None) as cluster:
                 r = _run(spec_path, scheduler=cluster.scheduler_address)
-            rows.append({"how": "Dask LocalCluster", "workers": workers, "cells": r["cells"],
-                         "simulated_seconds": r["simulated_seconds"], "wall_time": r["wall_time"],
-                         "throughput": r["throughput"]})
+            rows.append({"how": "Dask LocalCluster", "workers": workers, "cells": r.cells,
+                         "simulated_seconds": r.simulated_seconds, "wall_time": r.wall_time,
+                         "throughput": r.throughput})
     for row in rows:
         one = next(x for x in rows if x["how"] == row["how"] and x["workers"] == 1)
         row["speedup_vs_one_worker"] = row["throughput"] / one["throughput"]

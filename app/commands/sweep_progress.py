@@ -46,6 +46,17 @@ class SweepProgress:
 
     _base = 0
 
+    def waiting(self, message: str) -> None:
+        """Nothing can progress (a cluster without workers): say so, at most every ``EVERY_S`` seconds."""
+        now = time.perf_counter()
+        if now - self._last_line >= EVERY_S:
+            self._last_line = now
+            text = f"sweep {self.name}: {self._done}/{self.cells} cells; {message}"
+            if self._bar is not None:
+                self._bar.console.print(text)
+            else:
+                print(text, file=self.stream, flush=True)
+
     def update(self, cells_done: int, runs_done: int) -> None:
         self._done, self._runs = cells_done, runs_done
         now = time.perf_counter()

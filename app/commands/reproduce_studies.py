@@ -1,19 +1,17 @@
 """The studies section of the reproduction report: the delay margin over Γ (L1 against MRAC) and
 the gap to the paper over the model choices it left unstated (built-in sweeps ``margin-vs-gamma``
-and ``paper-gap``, run through ``l1arm sweep``'s machinery into ``OUT/studies/NAME/``)."""
+and ``paper-gap``, run by the sweep library, ``commands.sweep.run_sweep``, into ``OUT/studies/NAME/``)."""
 
 from __future__ import annotations
 
-import io
-import json
 import math
 import shutil
-import sys
 from pathlib import Path
 
-from .paper_numbers import PAPER
-from .report_table import Row, fmt
-from .sweep_command import run_sweep
+from app.outputs.paper_numbers import PAPER
+from app.outputs.report_table import Row, fmt
+
+from .sweep import run_sweep
 
 
 def _ms(x) -> str:
@@ -25,9 +23,7 @@ def _run(name: str, out_dir: Path) -> list[dict]:
     folder = out_dir / "studies" / name
     if folder.is_dir():
         shutil.rmtree(folder)  # this report's own earlier output, inside the folder the user named
-    stdout = io.StringIO()
-    run_sweep(name, [], None, folder, True, False, False, stdout=stdout, stderr=sys.stderr)
-    return json.loads(stdout.getvalue())["results"]
+    return run_sweep(name, out=folder).results
 
 
 def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[str]) -> None:

@@ -1,24 +1,29 @@
 """``l1arm reproduce``: every Section 4–5 experiment, figures like the paper's Figs. 3–9, report.md.
 
-Each file is written whole (temporary name, then ``os.replace``): an interrupted run leaves the
-previous report and figures, never a part of one.
+``reproduce`` is the library call (the report's path); its sections are the ``reproduce_*``
+modules (each runs its experiments and returns report rows); ``main`` prints progress. Each file
+is written whole (temporary name, then ``os.replace``): an interrupted run leaves the previous
+report and figures, never a part of one.
 """
 
 from __future__ import annotations
 
 import datetime
+import sys
 from pathlib import Path
 from typing import Callable
 
 from app.config import load_scenario
+from app.outputs.atomic import check_out_dir, write_text_atomic
+from app.outputs.report_table import Row
+from app.outputs.report_text import render
 
-from .atomic import check_out_dir, write_text_atomic
-from .report_compare import comparison_section
-from .report_studies import margin_rows, paper_gap_rows
-from .report_switching import switching_rows
-from .report_table import Row
-from .report_text import render
-from .report_tracking import critical_delay_rows, delay_rows, disturbance_rows, sinusoid_rows, step_rows
+from .reproduce_compare import comparison_section
+from .reproduce_studies import margin_rows, paper_gap_rows
+from .reproduce_switching import switching_rows
+from .reproduce_tracking import critical_delay_rows, delay_rows, disturbance_rows, sinusoid_rows, step_rows
+
+NAME = "reproduce"
 
 
 def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -> Path:
@@ -48,3 +53,16 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
     ctx["comparison"] = comparison_section(progress)
     ctx["dt"] = {n: load_scenario(n).sim.dt for n in ("sinusoid", "step", "switching")}
     return write_text_atomic(out_dir / "report.md", render(rows, figures, started, ctx))
+
+
+def register(sub) -> None:
+    rep = sub.add_parser(NAME, help="run every Section 4–5 experiment; write figures and report.md")
+    rep.add_argument("--out", type=Path, default=Path("reproduce"))
+    rep.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    check_out_dir(args.out)
+    path = reproduce(args.out, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(f"wrote {path}")
+    return 0
