@@ -21,6 +21,7 @@ line and 143, at any moment, start-up included (the commands are imported inside
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import signal
 import sys
@@ -52,8 +53,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    import importlib
-
     p = _Parser(prog="l1arm", description="Robust adaptive (L1) control of manipulators (Nguyen & Dankowicz 2014)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
@@ -77,7 +76,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_TERMINATED if isinstance(exc, Terminated) else EXIT_INTERRUPTED
     except BrokenPipeError:
         # nobody reads stdout any more: say nothing more there (Python would complain again at exit)
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):  # stdout is not a file descriptor (captured): nothing will flush to it
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives until exit
         return EXIT_BROKEN_PIPE
     finally:
         if in_main_thread:

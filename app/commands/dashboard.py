@@ -15,6 +15,9 @@ def register(sub) -> None:
     dash.add_argument("--test-mode", action="store_true", help="light rendering (no environment map, no shadows)")
     dash.add_argument("--allow-origin", action="append", default=[], metavar="ORIGIN",
                       help="also accept browsers from this origin (a proxy in front of the dashboard); repeatable")
+    dash.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                      help="also accept this Host name (with --host 0.0.0.0 or ::, only this machine's addresses and "
+                           "localhost are accepted otherwise: DNS rebinding); repeatable")
     dash.add_argument("--margin-map", metavar="DIR",
                       help="show the critical delay over (Γ, ωc) from this `l1arm sweep margin-map --out DIR` folder")
     dash.set_defaults(handler=main)
@@ -24,4 +27,5 @@ def main(args) -> int:
     from app.dashboard.server import serve
 
     return serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port, test_mode=args.test_mode,
-                 allowed_origins=tuple(args.allow_origin), margin_map=args.margin_map)
+                 allowed_origins=tuple(args.allow_origin), margin_map=args.margin_map,
+                 allowed_hosts=tuple(args.allow_host))

@@ -9,6 +9,8 @@ is an error naming the key). Error messages never quote the file's content beyon
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 import yaml
@@ -79,11 +81,15 @@ def read_yaml_file(path: Path):
     """Read and parse a scenario file: size checked first, UTF-8 strictly (a BOM is allowed)."""
     source = str(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise ScenarioError(source, "<file>", f"{size} bytes: expected a scenario file of at most "
-                                                  f"{MAX_BYTES // 1024} KiB")
-        data = path.read_bytes()[: MAX_BYTES + 1]  # a file that grew since stat is cut, then refused
+        # opened without blocking (a FIFO would wait for a writer), then checked on the open file itself
+        with open(os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)), "rb") as fh:
+            info = os.fstat(fh.fileno())
+            if not stat.S_ISREG(info.st_mode):  # /dev/zero would never end the read
+                raise ScenarioError(source, "<file>", "expected a regular file, got a device, FIFO or socket")
+            if info.st_size > MAX_BYTES:
+                raise ScenarioError(source, "<file>", f"{info.st_size} bytes: expected a scenario file of at most "
+                                                      f"{MAX_BYTES // 1024} KiB")
+            data = fh.read(MAX_BYTES + 1)  # bounded: a file that grew since fstat is cut, then refused
     except OSError as exc:
         raise ScenarioError(source, "<file>", f"cannot read it ({exc.strerror or exc})") from None
     if len(data) > MAX_BYTES:

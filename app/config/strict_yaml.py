@@ -6,6 +6,7 @@ raise ``Invalid`` too (or a ``ValueError`` carrying ``name`` and ``expected``).
 """
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -92,11 +93,16 @@ def _coerce(key: str, tp, value):
     raise Invalid(key, f"unsupported type {tp!r}")  # pragma: no cover
 
 
+@functools.cache
+def _schema(cls) -> tuple[dict, dict]:
+    """(type hints, fields by name) of a dataclass: resolved once per class (a sweep builds 1e5 scenarios)."""
+    return typing.get_type_hints(cls), {f.name: f for f in dataclasses.fields(cls)}
+
+
 def build(cls, data, prefix: str = ""):
     if not isinstance(data, dict):
         raise Invalid(prefix or "<top>", f"expected a mapping, got {quoted(data)}")
-    hints = typing.get_type_hints(cls)
-    names = {f.name: f for f in dataclasses.fields(cls)}
+    hints, names = _schema(cls)
     for key in data:
         if key not in names:
             dotted = f"{prefix}.{key}" if prefix else str(key)

@@ -97,11 +97,11 @@ class _View:
 class DashboardApp:
     def __init__(self, settings: Settings | None = None, host: str = "127.0.0.1", port: int = 8080,
                  test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None,
-                 margin_map: MarginMap | None = None):
+                 margin_map: MarginMap | None = None, allowed_hosts: tuple[str, ...] = ()):
         self.settings = settings or Settings()
         strict_gui.install()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
-        self.origin_policy = OriginPolicy(host, tuple(allowed_origins))
+        self.origin_policy = OriginPolicy(host, tuple(allowed_origins), tuple(allowed_hosts))
         with checked_serve(self.origin_policy):
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host

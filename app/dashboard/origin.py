@@ -1,8 +1,9 @@
 """Refuse websocket handshakes from other sites (a page elsewhere driving the dashboard, DNS rebinding).
 
 A browser always sends ``Origin``; a page from another site cannot forge it. The dashboard's
-websocket takes a handshake only if its ``Host`` header names the bound address (any name for a
-wildcard bind) and its ``Origin``, when present, is the dashboard's own (``http://`` + Host) or one
+websocket takes a handshake only if its ``Host`` header names the bound address (for a wildcard
+bind, 0.0.0.0 or ::, one of this machine's interface addresses, localhost, or a name given with
+``--allow-host``: a DNS-rebinding page's own name is none of these) and its ``Origin``, when present, is the dashboard's own (``http://`` + Host) or one
 given with ``--allow-origin`` (a proxy in front of the dashboard). Clients that send no Origin
 (scripts, tests) are not browsers a page could steer, and are let in.
 
@@ -16,7 +17,10 @@ from __future__ import annotations
 import contextlib
 import http
 import ipaddress
+import socket
 import threading
+
+import psutil
 
 import websockets.asyncio.server as ws_server
 from websockets.datastructures import Headers
@@ -30,21 +34,22 @@ WILDCARDS = ("0.0.0.0", "::", "")
 class OriginPolicy:
     """Which Host and Origin headers a handshake may carry (``refusal`` says why one is refused)."""
 
-    def __init__(self, host: str, allowed_origins: tuple[str, ...] = ()):
+    def __init__(self, host: str, allowed_origins: tuple[str, ...] = (), allowed_hosts: tuple[str, ...] = ()):
         self.host = host
         self.allowed_origins = tuple(o.rstrip("/").lower() for o in allowed_origins)
+        self.allowed_hosts = tuple(h.strip().lower() for h in allowed_hosts)
         self.refused = 0
 
-    def _host_names(self) -> tuple[str, ...] | None:
-        """Names the Host header may give (None: any, for a wildcard bind)."""
+    def _host_names(self) -> tuple[str, ...]:
+        """Names the Host header may give."""
         if self.host in WILDCARDS:
-            return None
+            return tuple({*LOOPBACK_NAMES, *interface_names(), *self.allowed_hosts})
         try:
             loopback = ipaddress.ip_address(self.host).is_loopback
         except ValueError:
             loopback = self.host == "localhost"
         name = f"[{self.host}]" if ":" in self.host else self.host
-        return tuple({name.lower(), *(LOOPBACK_NAMES if loopback else ())})
+        return tuple({name.lower(), *(LOOPBACK_NAMES if loopback else ()), *self.allowed_hosts})
 
     def refusal(self, host_header: str | None, origin: str | None, port: int) -> str | None:
         """None if the handshake may proceed, else the reason it may not."""
@@ -53,8 +58,8 @@ class OriginPolicy:
         if not name:
             name, given_port = host_header, ""
         names = self._host_names()
-        if names is not None and (name not in names or given_port not in ("", str(port))):
-            return f"Host {host_header!r} does not name the dashboard's address"
+        if name not in names or given_port not in ("", str(port)):
+            return f"Host {host_header[:80]!r} does not name the dashboard's address (use --allow-host to allow a name)"
         if origin is None:
             return None
         origin = origin.strip().rstrip("/").lower()
@@ -79,6 +84,18 @@ class OriginPolicy:
         self.refused += 1
         return Response(http.HTTPStatus.FORBIDDEN, "Forbidden", Headers({"Content-Type": "text/plain"}),
                         (why + "\n").encode())
+
+
+def interface_names() -> tuple[str, ...]:
+    """This machine's interface addresses as a Host header gives them (IPv6 in brackets)."""
+    names = []
+    for addresses in psutil.net_if_addrs().values():
+        for a in addresses:
+            if a.family == socket.AF_INET:
+                names.append(a.address)
+            elif a.family == socket.AF_INET6:
+                names.append(f"[{a.address.split('%', 1)[0].lower()}]")
+    return tuple(names)
 
 
 @contextlib.contextmanager

@@ -21,7 +21,8 @@ def settings_from_args(robot: str | None, scenario: str) -> Settings:
 
 
 def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: bool = False,
-          allowed_origins: tuple[str, ...] = (), margin_map: str | None = None) -> int:
+          allowed_origins: tuple[str, ...] = (), margin_map: str | None = None,
+          allowed_hosts: tuple[str, ...] = ()) -> int:
     if not 0 < port < 65536:
         raise DashboardArgumentError(f"--port: expected 1..65535, got {port}")
     for origin in allowed_origins:
@@ -33,7 +34,7 @@ def serve(robot: str | None, scenario: str, host: str, port: int, test_mode: boo
     from .app import DashboardApp
 
     app = DashboardApp(settings, host=host, port=port, test_mode=test_mode, allowed_origins=allowed_origins,
-                       margin_map=the_map).start()
+                       margin_map=the_map, allowed_hosts=allowed_hosts).start()
     moved = "" if app.port == port else f" (port {port} was busy)"
     print(f"l1arm dashboard: serving {app.url}{moved} — Ctrl-C to stop", flush=True)
     try:

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO, Iterator
 
-from app.errors import UsageError, quoted
+from app.errors import AppError, UsageError, quoted
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 MAX_STEM = 100
@@ -49,20 +49,46 @@ def check_out_dir(out_dir: Path) -> Path:
     return out_dir
 
 
+class OutputWriteError(AppError):
+    """A file of an output folder that could not be written (a full disk, a folder removed meanwhile)."""
+
+    def __init__(self, path: Path, exc: OSError):
+        self.path = path
+        super().__init__(f"cannot write {quoted(str(path))}: {exc.strerror or exc}; every file written before it "
+                         "is whole (it was not written)")
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)  # reading the umask sets it: put it back at once
+    os.umask(mask)
+    return mask
+
+
+#: the mode a file gets from open(): 0o666 less the umask (mkstemp's temporary name has 0o600)
+FILE_MODE = 0o666 & ~_umask()
+
+
 @contextmanager
 def write_atomic(path: Path) -> Iterator[BinaryIO]:
-    """Open a temporary file beside ``path`` for binary writing; on success it replaces ``path``."""
+    """Open a temporary file beside ``path`` for binary writing; on success it replaces ``path`` with the
+    mode the umask gives. An ``OSError`` (a full disk) is an ``OutputWriteError`` naming ``path``."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    except OSError as exc:
+        raise OutputWriteError(path, exc) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
+        os.chmod(tmp, FILE_MODE)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError):
+            raise OutputWriteError(path, exc) from None
         raise
 
 

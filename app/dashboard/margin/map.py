@@ -74,7 +74,9 @@ def marker_fraction(m: MarginMap, log10_gamma: float, omega_c: float) -> tuple[f
     return float(np.clip(fx, 0.0, 1.0)), float(np.clip(fy, 0.0, 1.0))
 
 
-def _number(path: Path, row: int, column: str, text: str, positive: bool) -> float:
+def _number(path: Path, row: int, column: str, text: str | None, positive: bool) -> float:
+    if text is None:  # csv gives None for the columns of a row cut short
+        raise _fail(path, f"a number in column {column}", f"a row cut short (row {row})")
     try:
         x = float(text)
     except ValueError:
@@ -109,6 +111,25 @@ def load_margin_map(folder) -> MarginMap:
     path = folder / RESULTS_CSV
     if not path.is_file():
         raise _fail(folder, f"{RESULTS_CSV} in it (what `l1arm sweep --out` writes)", "no results")
+    try:
+        cells = _read_cells(path)
+    except UnicodeDecodeError as exc:
+        raise _fail(path, "UTF-8 text (the results.csv a sweep writes)", f"a byte that is not UTF-8 at offset "
+                                                                          f"{exc.start}") from None
+    except csv.Error as exc:
+        raise _fail(path, "CSV (the results.csv a sweep writes)", quoted(str(exc))) from None
+    if not cells:
+        raise _fail(path, "at least one result row", "none")
+    gammas = tuple(sorted({g for g, _ in cells}))
+    omegas = tuple(sorted({w for _, w in cells}))
+    grid = np.full((len(omegas), len(gammas)), math.nan)
+    for (g, w), d in cells.items():
+        grid[omegas.index(w), gammas.index(g)] = d
+    return MarginMap(gammas, omegas, grid, _caption(folder))
+
+
+def _read_cells(path: Path) -> dict[tuple[float, float], float]:
+    """(round(log10 Γ, 9), ωc) -> critical delay [s] (NaN: none) of each row of results.csv."""
     with path.open(encoding="utf-8", newline="") as fh:
         reader = csv.DictReader(fh)
         columns = reader.fieldnames or []
@@ -122,11 +143,4 @@ def load_margin_map(folder) -> MarginMap:
             w = _number(path, n, OMEGA_C, row[OMEGA_C], positive=True)
             text = row[DELAY]
             cells[(round(g, 9), w)] = math.nan if text == "" else _number(path, n, DELAY, text, positive=False)
-    if not cells:
-        raise _fail(path, "at least one result row", "none")
-    gammas = tuple(sorted({g for g, _ in cells}))
-    omegas = tuple(sorted({w for _, w in cells}))
-    grid = np.full((len(omegas), len(gammas)), math.nan)
-    for (g, w), d in cells.items():
-        grid[omegas.index(w), gammas.index(g)] = d
-    return MarginMap(gammas, omegas, grid, _caption(folder))
+    return cells

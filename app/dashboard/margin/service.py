@@ -17,6 +17,7 @@ from __future__ import annotations
 import logging
 import math
 import multiprocessing
+import os
 import threading
 import time
 from collections import OrderedDict
@@ -185,7 +186,7 @@ class MarginService:
         niceness = worker_niceness()
         process = self._ctx.Process(target=work, name="l1arm-margin-worker", daemon=True,
                                     args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s, niceness,
-                                          self._search_fn))
+                                          self._search_fn, os.getpid()))
         process.start()
         lower_priority(process.pid, niceness)  # before its interpreter imports anything (a second of CPU)
         child.close()

@@ -13,6 +13,7 @@ import os
 import signal
 
 from app.analysis.experiments import DelaySearchArgs, find_critical_delay
+from app.analysis.parent_guard import die_with_parent
 
 NICE = 10  # added to the server's niceness (lower priority)
 MAX_NICENESS = 19  # Linux's lowest priority
@@ -42,8 +43,11 @@ def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
 
 
 def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, niceness: int,
-         search_fn=search) -> None:
-    """The child's entry point: search, send the outcome, close. A raised error is sent as a reason."""
+         search_fn=search, parent_pid: int | None = None) -> None:
+    """The child's entry point: search, send the outcome, close. A raised error is sent as a reason.
+    With ``parent_pid`` (the server's) the child ends when the server does, however it ends."""
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
     try:
         lower_priority(0, niceness)  # the server did already; the same value again is allowed
