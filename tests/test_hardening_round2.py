@@ -163,3 +163,16 @@ def test_a_damaged_margin_map_is_one_line_naming_the_file(tmp_path, capsys):
     (binary / "results.csv").write_bytes(b"cell,controller.gamma\n\xff\xfe\x00\x81")
     assert "row 2" in _one_line(capsys, "dashboard", "--margin-map", str(cut))
     assert "results.csv" in _one_line(capsys, "dashboard", "--margin-map", str(binary))
+
+
+def test_a_cluster_without_workers_is_said_and_given_up(tmp_path, capsys):
+    """A Dask cluster with no worker: the progress line says so, and after --wait-for-workers S one line, exit 2."""
+    from distributed import LocalCluster
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(SPEC)
+    with LocalCluster(n_workers=0, processes=True, host="127.0.0.1", dashboard_address=None) as cluster:
+        rc = main(["sweep", str(spec), "--scheduler", cluster.scheduler_address, "--wait-for-workers", "2"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "the cluster has no workers" in err
+    assert [line for line in err.splitlines() if line.startswith("l1arm: error:")][0].count("no workers for") == 1

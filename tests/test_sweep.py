@@ -180,3 +180,29 @@ def test_bad_scheduler_arguments_exit_2(tmp_path, capsys, argv, message):
     """A malformed address, or --workers with --scheduler, is a one-line error before anything connects."""
     assert main(["sweep", _spec(tmp_path), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_each_cell_is_the_scenario_its_overrides_load(tmp_path):
+    """A cell's scenario (the base read once, only the touched sections rebuilt) equals load_scenario with
+    the cell's --set, for section keys and for whole-scenario keys (duration, robot.payload) alike."""
+    from app.analysis.sweep_spec import load_spec
+
+    spec = load_spec(_spec(tmp_path, "name: x\nscenario: sinusoid\nset: {duration: 0.3}\ngrid:\n"
+                                     "  controller.gamma: [1e3, 1.0e4]\n  delay.seconds: [0, 0.01]\n"
+                                     "  robot.payload: [1.0, 1.25]\n"))
+    plain = load_spec(_spec(tmp_path, SPEC, "plain.yaml"))
+    for cell in spec.cells() + plain.cells():
+        sets = ["duration=0.3"] + [f"{k}={v}" for k, v in cell.values.items()]
+        assert cell.scenario == load_scenario("sinusoid", sets)
+
+
+def test_the_base_scenario_is_read_once_per_sweep(tmp_path, monkeypatch):
+    """Building every cell of a 12-cell grid reads and parses the scenario YAML once, not per cell."""
+    from app.analysis.sweep_spec import load_spec
+    from app.config import scenario
+
+    reads = []
+    real = scenario.read_yaml_file
+    monkeypatch.setattr(scenario, "read_yaml_file", lambda path: reads.append(path) or real(path))
+    assert len(load_spec(_spec(tmp_path)).cells()) == 12
+    assert len(reads) == 1

@@ -25,7 +25,8 @@ import numpy as np
 
 from app.config import SCENARIO_DIR, Scenario
 from app.config.safe_yaml import read_yaml_file
-from app.config.scenario import read_raw, scenario_from_dict, scenario_source, with_overrides
+from app.config.scenario import read_raw, scenario_source
+from app.config.scenario_family import ScenarioFamily
 from app.config.strict_yaml import parse_override
 from app.errors import ScenarioError, UsageError, quoted
 from app.sim.build import load_scenario_robot
@@ -93,15 +94,14 @@ class SweepSpec:
         """Every cell, its scenario built once and validated (errors name the spec and the key). The base
         scenario is read and parsed once, the fixed overrides applied once; axis values are passed as values."""
         try:
-            path = scenario_source(self.scenario)
-            base = with_overrides(read_raw(path), list(self.fixed.items()))
+            family = ScenarioFamily(read_raw(scenario_source(self.scenario)), self.scenario, list(self.fixed.items()))
         except ScenarioError as exc:
             raise ScenarioError(self.source, ("set." if exc.key in self.fixed else "") + exc.key, exc.message) from None
         out = []
         for i, combo in enumerate(product(*self.axes.values())):
             values = dict(zip(self.axes, combo))
             try:
-                sc = scenario_from_dict(base, str(path), list(values.items()))
+                sc = family.member(list(values.items()))
             except ScenarioError as exc:
                 where = "grid." if exc.key in self.axes else "set." if exc.key in self.fixed else ""
                 raise ScenarioError(self.source, where + exc.key, exc.message) from None

@@ -49,16 +49,18 @@ class SweepProgress:
     def waiting(self, message: str) -> None:
         """Nothing can progress (a cluster without workers): say so, at most every ``EVERY_S`` seconds."""
         now = time.perf_counter()
-        if now - self._last_line >= EVERY_S:
-            self._last_line = now
+        if not self._waiting or now - self._last_line >= EVERY_S:
+            self._waiting, self._last_line = True, now
             text = f"sweep {self.name}: {self._done}/{self.cells} cells; {message}"
             if self._bar is not None:
                 self._bar.console.print(text)
             else:
                 print(text, file=self.stream, flush=True)
 
+    _waiting = False  # said that nothing progresses, since the last cell finished
+
     def update(self, cells_done: int, runs_done: int) -> None:
-        self._done, self._runs = cells_done, runs_done
+        self._done, self._runs, self._waiting = cells_done, runs_done, False
         now = time.perf_counter()
         rate = runs_done / max(now - self.t0, 1e-9)
         if self._bar is not None:

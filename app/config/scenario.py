@@ -108,9 +108,14 @@ def scenario_from_dict(raw: dict, source: str, overrides: list[Override] | None 
     try:
         return _build(data)
     except _Invalid as exc:
-        keys = [override_pair(item)[0].strip() for item in overrides or []]
-        in_override = any(k == exc.key or exc.key.startswith(k) for k in keys)
-        raise ScenarioError("--set" if in_override else source, exc.key, exc.message) from None
+        raise as_scenario_error(exc, source, overrides or []) from None
+
+
+def as_scenario_error(exc: _Invalid, source: str, overrides: list[Override]) -> ScenarioError:
+    """The loader's refusal as a ``ScenarioError`` naming ``--set`` when its key is an override's, else ``source``."""
+    keys = [override_pair(item)[0].strip() for item in overrides]
+    in_override = any(k == exc.key or exc.key.startswith(k) for k in keys)
+    return ScenarioError("--set" if in_override else source, exc.key, exc.message)
 
 
 def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:

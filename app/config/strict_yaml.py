@@ -94,7 +94,7 @@ def _coerce(key: str, tp, value):
 
 
 @functools.cache
-def _schema(cls) -> tuple[dict, dict]:
+def schema(cls) -> tuple[dict, dict]:
     """(type hints, fields by name) of a dataclass: resolved once per class (a sweep builds 1e5 scenarios)."""
     return typing.get_type_hints(cls), {f.name: f for f in dataclasses.fields(cls)}
 
@@ -102,7 +102,7 @@ def _schema(cls) -> tuple[dict, dict]:
 def build(cls, data, prefix: str = ""):
     if not isinstance(data, dict):
         raise Invalid(prefix or "<top>", f"expected a mapping, got {quoted(data)}")
-    hints, names = _schema(cls)
+    hints, names = schema(cls)
     for key in data:
         if key not in names:
             dotted = f"{prefix}.{key}" if prefix else str(key)
