@@ -9,7 +9,7 @@ import json
 import pytest
 
 from app.analysis import sweep_run
-from app.analysis.experiments import find_critical_delay
+from app.analysis.experiments import DelaySearchArgs, find_critical_delay
 from app.cli import main
 from app.config import load_scenario
 
@@ -52,7 +52,7 @@ def test_sweep_results_equal_l1arm_run_for_the_same_cells(tmp_path, capsys):
 
 def test_plan_runs_nothing(tmp_path, capsys, monkeypatch):
     """--plan prints cells, batches, runs and an estimate, and never calls the engine."""
-    monkeypatch.setattr(sweep_run, "run_batch", lambda *a, **k: pytest.fail("--plan ran a batch"))
+    monkeypatch.setattr(sweep_run, "run_group", lambda *a, **k: pytest.fail("--plan ran a batch"))
     plan = _sweep(capsys, _spec(tmp_path), "--plan", "--json", "--out", str(tmp_path / "o"))
     assert plan["cells"] == 12 and plan["batches"] == 2 and plan["runs"] == 12 and plan["estimated_wall_time"] > 0
     assert not (tmp_path / "o").exists()
@@ -116,7 +116,7 @@ def test_critical_delay_per_horizon_equals_find_critical_delay(tmp_path, capsys)
     row, = _sweep(capsys, _spec(tmp_path, text), "--workers", "1", "--json")["results"]
     sc = load_scenario("sinusoid", ["duration=1"])
     for h in (0.5, 1.0):
-        expected = find_critical_delay(sc, h, 0.01, 0.4).bounded_max
+        expected = find_critical_delay(sc, DelaySearchArgs(h, 0.01, 0.4)).bounded_max
         assert row["critical_delay"][format(h, "g")] == pytest.approx(expected, abs=1e-9)
 
 
@@ -144,7 +144,7 @@ BAD = [
 @pytest.mark.parametrize("text,message", BAD, ids=[m for _, m in BAD])
 def test_bad_specs_exit_2_with_one_line(tmp_path, capsys, monkeypatch, text, message):
     """Each bad spec is one line on stderr naming the key, exit 2, and no run starts."""
-    monkeypatch.setattr(sweep_run, "run_batch", lambda *a, **k: pytest.fail("a run started"))
+    monkeypatch.setattr(sweep_run, "run_group", lambda *a, **k: pytest.fail("a run started"))
     assert main(["sweep", _spec(tmp_path, text)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("l1arm: error: ") and err.count("\n") == 1 and message in err, err
@@ -180,3 +180,29 @@ def test_bad_scheduler_arguments_exit_2(tmp_path, capsys, argv, message):
     """A malformed address, or --workers with --scheduler, is a one-line error before anything connects."""
     assert main(["sweep", _spec(tmp_path), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_each_cell_is_the_scenario_its_overrides_load(tmp_path):
+    """A cell's scenario (the base read once, only the touched sections rebuilt) equals load_scenario with
+    the cell's --set, for section keys and for whole-scenario keys (duration, robot.payload) alike."""
+    from app.analysis.sweep_spec import load_spec
+
+    spec = load_spec(_spec(tmp_path, "name: x\nscenario: sinusoid\nset: {duration: 0.3}\ngrid:\n"
+                                     "  controller.gamma: [1e3, 1.0e4]\n  delay.seconds: [0, 0.01]\n"
+                                     "  robot.payload: [1.0, 1.25]\n"))
+    plain = load_spec(_spec(tmp_path, SPEC, "plain.yaml"))
+    for cell in spec.cells() + plain.cells():
+        sets = ["duration=0.3"] + [f"{k}={v}" for k, v in cell.values.items()]
+        assert cell.scenario == load_scenario("sinusoid", sets)
+
+
+def test_the_base_scenario_is_read_once_per_sweep(tmp_path, monkeypatch):
+    """Building every cell of a 12-cell grid reads and parses the scenario YAML once, not per cell."""
+    from app.analysis.sweep_spec import load_spec
+    from app.config import scenario
+
+    reads = []
+    real = scenario.read_yaml_file
+    monkeypatch.setattr(scenario, "read_yaml_file", lambda path: reads.append(path) or real(path))
+    assert len(load_spec(_spec(tmp_path)).cells()) == 12
+    assert len(reads) == 1
