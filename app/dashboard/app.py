@@ -50,7 +50,8 @@ class _View:
 
     def plot(self, buf, settings, window_s) -> None:
         ghost = self._ghost_on
-        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost)
+        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost,
+                              window_s)
 
     def ghost_applied(self, ghost) -> None:
         self._ghost_on = ghost.settings.on

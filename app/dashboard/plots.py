@@ -5,6 +5,12 @@ ranges are chosen here (rounded up to 1, 2 or 5 × 10^k and changed only when th
 or shrink far inside), so the ticks stay put and the top tick is never clipped; r̃ is drawn in a
 power-of-ten unit written in its title, so its ticks read as plain numbers.
 
+The x range is explicit too, sent with every update (``x_range``: the plot window, the data inside
+it): viser 1.1.1's uPlot component otherwise keeps an auto x scale at the *relative* bounds it last
+had, and when the browser's main thread falls behind it reads stale bounds, so the axis drifted off
+the data (−18 s while the data were at 0–6 s, 1e5 s after a Reset) until the page was reloaded. A
+fixed x range takes that code path out (``auto: false``: the component leaves it alone).
+
 While the ghost runs, its torque is dashed in the u chart (same colours, g1…) and a third chart
 shows the tracking error q − qd of the main run (solid) beside the ghost's (dashed); a frozen
 ghost's lines stop (NaN samples). Turning it on or off rebuilds the charts, each starting with
@@ -48,11 +54,23 @@ def next_range(current: tuple[float, float] | None, lo: float, hi: float) -> tup
     return (bottom, top)
 
 
+def x_range(t: np.ndarray, window_s: float) -> tuple[float, float]:
+    """[s] the x axis of a window: ``window_s`` wide, holding every sample of ``t`` (ascending): from
+    the first sample while the data fill less than the window, then ending at the newest."""
+    first, last = float(t[0]), float(t[-1])
+    low = max(first, last - window_s)
+    return (low, low + window_s)
+
+
 def _series(label, color, width=1.5, dash=None):
     s = uplot.Series(label=label, stroke=color, width=width)
     if dash:
         s["dash"] = dash
     return s
+
+
+def _scales(x: tuple[float, float], y: tuple[float, float]) -> dict:
+    return {"x": uplot.Scale(time=False, auto=False, range=x), "y": uplot.Scale(auto=False, range=y)}
 
 
 class PlotsView:
@@ -63,21 +81,23 @@ class PlotsView:
         self.container = container  # the tab they live in
         self.handles: dict[str, object] = {}
         self.n: int | None = None
-        self._ranges: dict[str, tuple[float, float]] = {}
+        self._ranges: dict[str, tuple[float, float]] = {}  # y, by chart
+        self._x: dict[str, tuple[float, float]] = {}  # the x range each chart was last sent
         self._r_exp = 0
         self.updates = 0
         self.ghost = False  # the charts carry the ghost's series
 
-    def build(self, n: int, ghost: bool = False, first: dict[str, tuple] | None = None) -> None:
+    def build(self, n: int, ghost: bool = False, first: dict[str, tuple] | None = None,
+              x: tuple[float, float] = (0.0, 1.0)) -> None:
         """The charts of an n-joint arm, with the ghost's series if ``ghost``; ``first``: each chart's
-        data to start with (default: a placeholder)."""
+        data to start with (default: a placeholder), ``x`` its x range [s]."""
         if (self.n, self.ghost) == (n, ghost):
             return
         for h in self.handles.values():
             h.remove()
-        self.handles, self._ranges = {}, {}
+        self.handles, self._ranges, self._x = {}, {}, {}
         first = first or {}
-        x = np.zeros(2, dtype=np.float32)
+        zeros = np.zeros(2, dtype=np.float32)
         t = uplot.Series(label="t [s]")
         q = [t]
         short = n > 4  # "d1" for qd1, so that the legend of a 7-joint arm stays on one line
@@ -100,29 +120,32 @@ class PlotsView:
         with self.container:
             for key, (title, series) in charts.items():
                 self.handles[key] = self.server.gui.add_uplot(
-                    first.get(key, tuple([x] * len(series))), tuple(series), title=title, height=PLOT_HEIGHT_PX,
+                    first.get(key, tuple([zeros] * len(series))), tuple(series), title=title, height=PLOT_HEIGHT_PX,
                     padding=(14, 18, 0, 0), legend=uplot.Legend(live=False),
                     axes=(uplot.Axis(label="t [s]", size=36), uplot.Axis(size=58)),
-                    scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=False, range=(-1.0, 1.0))})
+                    scales=_scales(x, (-1.0, 1.0)))
+                self._x[key] = x
         self.n, self.ghost = n, ghost
 
     def _r_title(self) -> str:
         return f"{R_TILDE_TITLE} [{'rad/s' if self._r_exp == 0 else f'10^{self._r_exp} rad/s'}]"
 
-    def _set_range(self, key: str, cols: list[np.ndarray]) -> None:
+    def _set_ranges(self, key: str, cols: list[np.ndarray], x: tuple[float, float]) -> None:
+        """Send the chart's x range and its y range (kept unless the data left it) where they changed."""
         finite = [f for f in (c[np.isfinite(c)] for c in cols) if f.size]  # a frozen ghost's gap is NaN
-        if not finite:
-            return
-        lo = float(min(np.min(c) for c in finite))
-        hi = float(max(np.max(c) for c in finite))
-        new = next_range(self._ranges.get(key), lo, hi)
-        if new != self._ranges.get(key):
-            self._ranges[key] = new
-            self.handles[key].scales = {"x": uplot.Scale(time=False, auto=True),
-                                        "y": uplot.Scale(auto=False, range=new)}
+        y = self._ranges.get(key, (-1.0, 1.0))
+        if finite:
+            lo = float(min(np.min(c) for c in finite))
+            hi = float(max(np.max(c) for c in finite))
+            y = next_range(self._ranges.get(key), lo, hi)
+        if (x, y) != (self._x.get(key), self._ranges.get(key)):
+            self._x[key], self._ranges[key] = x, y
+            self.handles[key].scales = _scales(x, y)
 
-    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float, ghost: bool = False) -> None:
-        """Push a window; ``ghost``: a ghost runs (its series are drawn)."""
+    def update(self, win: dict[str, np.ndarray], f_cr: float, v_cr: float, ghost: bool = False,
+               window_s: float = 10.0) -> None:
+        """Push a window (``window_s`` [s]: the plot window, the x axis's width); ``ghost``: a ghost
+        runs (its series are drawn)."""
         t = win["t"]
         if len(t) < 2 or not self.handles:
             return
@@ -147,9 +170,10 @@ class PlotsView:
             if not rebuild:  # a rebuilt chart starts with the new title
                 self.handles["r_tilde"].title = self._r_title()
         charts += [("force", f_cols), ("r_tilde", [(r[:, j] * np.float32(10.0 ** -exp)) for j in range(n)])]
-        self.build(n, ghost, {key: tuple([t] + cols) for key, cols in charts})
+        x = x_range(t, window_s)
+        self.build(n, ghost, {key: tuple([t] + cols) for key, cols in charts}, x)
         with self.server.atomic():
             for key, cols in charts:
-                self._set_range(key, cols)
                 self.handles[key].data = tuple([t] + cols)
+                self._set_ranges(key, cols, x)
         self.updates += 1

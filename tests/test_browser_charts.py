@@ -1,0 +1,59 @@
+"""The live charts in a real browser: every chart's x axis stays on its own data (issue 21 item 1)."""
+
+import time
+
+import pytest
+
+from app.dashboard.app import DashboardApp
+from app.dashboard.params import MODE_LABELS, Settings
+from tests.browser_session import CHARTS_JS, MARKS, browser_on, pick, stall
+from tests.margin_stubs import cheap_job
+from tests.viser_client import free_port, wait_for
+
+pytestmark = MARKS
+
+
+def _off_their_data(page, window_s: float) -> list[dict]:
+    """The charts whose x range does not hold all their data or is not the plot window wide."""
+    return [c for c in page.evaluate(CHARTS_JS)
+            if not (c["min"] <= c["first"] and c["last"] <= c["max"]
+                    and c["max"] - c["min"] == pytest.approx(window_s, rel=1e-3))]
+
+
+def _settle(page, app, done) -> None:
+    """Wait for the server-side change ``done``, then stall the page twice while updates arrive (the
+    drift came when the main thread fell behind) and let it catch up."""
+    assert wait_for(done, timeout=15)
+    for _ in range(2):
+        stall(page, 600)
+        time.sleep(0.4)
+    time.sleep(0.6)  # two plot updates (5 Hz) after the last stall
+
+
+def test_every_chart_x_range_holds_its_data_after_task_window_reset_and_ghost_changes():
+    """After a task switch, a plot-window change, a Reset and a ghost change, each with the page's main
+    thread stalled while updates arrive, every chart's x range holds all its data and is the plot window
+    wide (viser 1.1.1's relative x bounds drifted to −18 s, 30,000 s, 1e5 s)."""
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
+    try:
+        with browser_on(app) as page:
+            loop = app.loop
+            time.sleep(2.0)
+            pick(page, "Task", MODE_LABELS["sinusoid"])
+            _settle(page, app, lambda: loop.settings.mode == "sinusoid" and loop.sim.t > 1.0)
+            assert len(page.evaluate(CHARTS_JS)) == 4
+            assert _off_their_data(page, 10.0) == []
+            pick(page, "Plot window", "5 s")
+            _settle(page, app, lambda: loop.window_s == 5.0 and loop.sim.t > 6.0)
+            assert _off_their_data(page, 5.0) == []
+            page.get_by_role("button", name="Reset", exact=True).click()
+            _settle(page, app, lambda: 1.0 < loop.sim.t < 5.0)
+            assert _off_their_data(page, 5.0) == []
+            page.get_by_text("Ghost controller", exact=True).first.click()
+            page.get_by_text("Ghost on", exact=True).click()
+            _settle(page, app, lambda: loop.ghost.running)
+            charts = page.evaluate(CHARTS_JS)
+            assert len(charts) == 5 and any(c["title"].startswith("tracking error") for c in charts)
+            assert _off_their_data(page, 5.0) == []
+    finally:
+        app.stop()

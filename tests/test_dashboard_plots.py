@@ -1,0 +1,35 @@
+"""The live charts' axes, decided on the server: the x range of each update and the y ranges' units."""
+
+import numpy as np
+import pytest
+
+from app.dashboard.app import DashboardApp
+from app.dashboard.params import Settings
+from app.dashboard.plots import x_range
+from tests.viser_client import free_port
+
+
+@pytest.mark.parametrize("first, last, window", [(0.0, 3.2, 10.0), (20.0, 30.0, 10.0), (20.02, 30.0, 10.0),
+                                                 (100.0, 129.98, 30.0)])
+def test_x_range_is_the_window_wide_and_holds_every_sample(first, last, window):
+    """The x range sent with an update is the plot window wide and holds the first and the last sample."""
+    t = np.linspace(first, last, 50)
+    lo, hi = x_range(t, window)
+    assert hi - lo == pytest.approx(window) and lo <= first and last <= hi
+
+
+def test_every_update_sends_its_x_range_with_the_data():
+    """Each chart's scales carry an explicit x range (auto off) matching the data of the update just sent."""
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        n = 3
+        for t0 in (0.0, 40.0, 2.0):  # forward, then back (a Reset)
+            t = np.linspace(t0, t0 + 12.0, 100, dtype=np.float32)
+            z = np.zeros((100, n), dtype=np.float32)
+            win = {"t": t, "q": z, "qd": z, "u": z, "r_tilde": z, "force": t * 0, "speed": t * 0}
+            app.plots.update(win, 0.05, 0.05, window_s=10.0)
+            for key, handle in app.plots.handles.items():
+                x = handle.scales["x"]
+                assert x["auto"] is False and tuple(x["range"]) == x_range(t, 10.0), key
+    finally:
+        app.stop()
