@@ -24,7 +24,7 @@ def paper_arm():
 def dash():
     """A dashboard served on 127.0.0.1 (a free port, light rendering, 3 s margin searches), stopped after the test."""
     from app.dashboard.app import DashboardApp  # viser only for the tests that use it
-    from app.dashboard.params import Settings
+    from app.dashboard.settings import Settings
     from tests.margin_stubs import cheap_job
     from tests.viser_client import free_port
 

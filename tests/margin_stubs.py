@@ -7,7 +7,7 @@ import os
 import time
 
 from app.dashboard.margin.job import MarginJob
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 
 #: cheap searches through the dashboard's own code path: 3 s horizon, coarse resolution (a real boundary inside)
 CHEAP = {"sinusoid": dict(horizon_s=3.0, resolution_s=0.005, high_s=0.4),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 

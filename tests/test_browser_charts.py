@@ -5,7 +5,8 @@ import time
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import MODE_LABELS, Settings
+from app.dashboard.allowed_values import MODE_LABELS
+from app.dashboard.settings import Settings
 from tests.browser_session import CHARTS_JS, MARKS, browser_on, pick, stall
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for

@@ -11,10 +11,11 @@ from websockets.exceptions import InvalidStatus
 from app.config import load_scenario, scenario_from_dict
 from app.dashboard.app import DashboardApp
 from app.dashboard.export import saved_scenario, scenario_yaml
-from app.dashboard.params import MODES, Settings
+from app.dashboard.allowed_values import MODES
+from app.dashboard.settings import Settings
 from app.dashboard.plot_buffer import PlotBuffer
 from app.errors import DashboardArgumentError
-from tests.test_dashboard_defects import headless, run
+from tests.headless_loop import headless, run
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
 PLAY = ("❚❚ Pause", "▶ Play")
@@ -84,7 +85,7 @@ def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash):
 @pytest.mark.parametrize("mode", MODES)
 def test_saved_scenario_round_trips_through_the_strict_loader(mode):
     """The saved YAML loads back into the same Scenario, with a finite duration (the drag demo's hour: 30 s)."""
-    s = Settings(mode=mode, robot="ur5", log10_gamma=6.0, omega_c=9.0, delay_ms=20.0, noise=0.01, alpha=-0.5)
+    s = Settings(mode=mode, robot="ur5", delay_ms=20.0, noise=0.01, alpha=-0.5).with_(log10_gamma=6.0, omega_c=9.0)
     sc = saved_scenario(s, load_scenario(mode).duration)
     back = scenario_from_dict(yaml.safe_load(scenario_yaml(sc)), "saved.yaml")
     assert back == sc
@@ -99,7 +100,7 @@ def test_save_scenario_downloads_yaml_that_l1arm_run_reproduces(dash, tmp_path, 
     try:
         c.set_gui("Task", "trajectory tracking: step")
         c.set_gui("ωc [rad/s]", 9.0)
-        assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.settings.omega_c == 9.0)
+        assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.settings.controller.omega_c == 9.0)
         c.click("Save scenario (YAML for l1arm run)")
         name, content = _transfer(c)
         assert name == "l1arm-step-paper-arm.yaml"
@@ -169,7 +170,7 @@ def test_refused_values_are_written_back_to_every_widget(dash):
             b.until(lambda m: m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid
                     and m["updates"].get("value") == 12.0)
             b.messages.clear()
-        assert dash.panel.handles["omega_c"].value == 12.0 and dash.loop.sim.config.omega_c == 12.0
+        assert dash.panel.controller.handles["omega_c"].value == 12.0 and dash.loop.sim.config.omega_c == 12.0
         a.set_gui("Base motion (eq. 30)", True)  # a real bool is taken
         assert wait_for(lambda: dash.loop.settings.base_motion is True)
         a.set_gui("Base motion (eq. 30)", "false")  # viser alone would cast it: bool("false") is True
@@ -298,12 +299,13 @@ def test_model_based_gains_act_live_and_are_saved(dash, tmp_path, capsys):
         c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
         assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li")
         sim, t0 = dash.loop.sim, dash.loop.sim.t
-        assert dash.panel.handles["gamma_a"].visible and not dash.panel.gamma.visible
+        folder = dash.panel.controller
+        assert folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible
         c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
         c.set_gui("K_D [N m s/rad]", 8.0)
         assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0)
         assert dash.loop.sim is sim and sim.t > t0 and sim.engine.servo.tolist() == [-8.0]
-        assert wait_for(lambda: dash.panel.handles["gamma_a"].value == 50.0)
+        assert wait_for(lambda: folder.handles["gamma_a"].value == 50.0)
         c.click("Save scenario (YAML for l1arm run)")
         name, content = _transfer(c)
         saved = yaml.safe_load(content)["controller"]

@@ -1,4 +1,4 @@
-"""Issue 13, part 2: the ghost controller, a second Simulation stepped in lockstep with the main run."""
+"""The ghost controller: a second Simulation stepped in lockstep with the main run."""
 
 import math
 
@@ -7,16 +7,20 @@ import pytest
 
 from app.dashboard.ghost import GhostSettings
 from app.dashboard.loop import NullView
-from app.dashboard.params import CONTROLLER_GAINS, GAINS_BY_TYPE, RefusedValue
+from app.dashboard.allowed_values import RefusedValue
+from app.dashboard.controller_settings import CONTROLLER_GAINS, GAINS_BY_TYPE, ControllerSettings
 from controllers import CONTROLLER_TYPES
-from tests.test_dashboard_defects import headless, run
+from tests.headless_loop import headless, run
 from tests.viser_client import ViserTestClient, wait_for
 
 
-def _ghost(loop, **fields) -> None:
-    """Hand ghost settings over as the ghost folder does, and apply them (between periods)."""
-    for name, value in fields.items():
-        loop.inbox.put("ghost." + name, value)
+def _ghost(loop, on: bool | None = None, **controller) -> None:
+    """Hand ghost settings over as the ghost folder does ("ghost.on", the whole "ghost.controller"),
+    and apply them (between periods)."""
+    if on is not None:
+        loop.inbox.put("ghost.on", on)
+    if controller:
+        loop.inbox.put("ghost.controller", loop.ghost.settings.controller.with_(**controller))
     loop.apply_pending()
 
 
@@ -89,12 +93,13 @@ def test_ghost_widgets_refuse_bad_values_and_write_the_good_one_back(dash):
         c.set_gui("Ghost type", "banana")
         c.set_gui("Ghost on", "false")
         c.set_gui("Ghost ωc [rad/s]", 1e9)
-        assert wait_for(lambda: dash.loop.ghost.settings.omega_c == 40.0)
+        assert wait_for(lambda: dash.loop.ghost.settings.controller.omega_c == 40.0)
         panel = dash.panel.ghost
-        assert wait_for(lambda: panel.refused == 2)  # "false" is dropped before viser casts it (strict_gui)
-        assert dash.loop.ghost.settings == GhostSettings(on=True, omega_c=40.0)
-        assert panel.handles["log10_gamma"].value == 5.0 and panel.handles["controller_type"].value == "pd"
-        assert panel.handles["omega_c"].value == 40.0 and panel.handles["on"].value is True
+        assert wait_for(lambda: panel.refused == 2)  # "false" is dropped before viser casts it (viser_internals)
+        assert dash.loop.ghost.settings == GhostSettings(on=True, controller=ControllerSettings("pd", omega_c=40.0))
+        folder = panel.controller
+        assert folder.handles["log10_gamma"].value == 5.0 and folder.handles["controller_type"].value == "pd"
+        assert folder.handles["omega_c"].value == 40.0 and panel.on.value is True
     finally:
         c.close()
 
@@ -213,14 +218,19 @@ def test_reset_and_a_new_task_or_robot_restart_the_ghost_with_the_main_run():
     assert loop.ghost.sim is None and loop.ghost.q_pin is None
 
 
-def test_ghost_settings_refuse_values_outside_the_panel():
-    """GhostSettings says what it expected and what came: an unknown type, a non-bool on, Γ outside 1e2…1e7."""
-    for bad, message in ((dict(controller_type="banana"), "controller_type: expected one of "
-                          + " | ".join(CONTROLLER_TYPES) + ", got 'banana'"),
-                         (dict(on="yes"), "ghost on: expected true or false, got 'yes'"),
-                         (dict(log10_gamma=9.0), "ghost log10_gamma: expected a number in [2, 7], got 9.0")):
+def test_controller_and_ghost_settings_refuse_values_outside_the_panel():
+    """ControllerSettings and GhostSettings say what they expected and what came: an unknown type, an
+    unknown regressor, Γ outside 1e2…1e7, a string for a gain, a non-bool on."""
+    for make, message in (
+            (lambda: ControllerSettings("banana"), "controller_type: expected one of " + " | ".join(CONTROLLER_TYPES)
+             + ", got 'banana'"),
+            (lambda: ControllerSettings(regressor="best"), "regressor: expected one of running-max | instantaneous, "
+                                                           "got 'best'"),
+            (lambda: ControllerSettings(log10_gamma=9.0), "log10_gamma: expected a number in [2, 7], got 9.0"),
+            (lambda: ControllerSettings(k_d="5"), "k_d: expected a number in [0.5, 20], got '5'"),
+            (lambda: GhostSettings(on="yes"), "ghost on: expected true or false, got 'yes'")):
         with pytest.raises(RefusedValue) as err:
-            GhostSettings(**bad)
+            make()
         assert str(err.value) == message
 
 
@@ -229,10 +239,12 @@ def test_every_controller_type_is_offered_for_the_ghost_with_only_its_own_gains(
     shows where the main folder shows it (the gains the type uses: ``GAINS_BY_TYPE``), and the
     gains only while the ghost is on."""
     panel, main = dash.panel.ghost, dash.panel
-    assert panel.handles["controller_type"].options == main.handles["controller_type"].options
-    assert not any(panel.handles[k].visible for k in CONTROLLER_GAINS)
-    for kind in main.handles["controller_type"].options:
-        panel.show_for(GhostSettings(on=True, controller_type=kind))
+    ghost_widgets, main_widgets = panel.controller.handles, main.controller.handles
+    assert type(panel.controller) is type(main.controller)  # one folder class, built twice
+    assert ghost_widgets["controller_type"].options == main_widgets["controller_type"].options
+    assert not any(ghost_widgets[k].visible for k in CONTROLLER_GAINS)
+    for kind in main_widgets["controller_type"].options:
+        panel.show_for(GhostSettings(on=True, controller=ControllerSettings(kind)))
         main.show_for(dash.loop.settings.with_(controller_type=kind))
         for key in CONTROLLER_GAINS:
-            assert panel.handles[key].visible == main.handles[key].visible == (key in GAINS_BY_TYPE[kind]), (kind, key)
+            assert ghost_widgets[key].visible == main_widgets[key].visible == (key in GAINS_BY_TYPE[kind]), (kind, key)

@@ -20,7 +20,9 @@ from app.dashboard.margin.service import MarginService
 from app.dashboard.margin.job import MarginJob, margin_key
 from app.dashboard.margin.view import gamma_text, margin_text, settings_text
 from app.dashboard.margin.map import load_margin_map, marker_fraction
-from app.dashboard.params import CHOICES, MODES, RANGES, Settings
+from app.dashboard.allowed_values import CHOICES, MODES, RANGES
+from app.dashboard.controller_settings import CONTROLLER_FIELDS, ControllerSettings
+from app.dashboard.settings import Settings
 from tests import margin_stubs
 from tests.margin_stubs import CHEAP, cheap_job
 from tests.viser_client import ViserTestClient, free_port, wait_for
@@ -46,7 +48,7 @@ def _service(job_for=cheap_job, search_fn=None, debounce_s=0.5):
 
 def _other(settings: Settings, name: str):
     """Another valid value of one setting."""
-    v = getattr(settings, name)
+    v = getattr(settings.controller if name in CONTROLLER_FIELDS else settings, name)
     if name in RANGES:
         r = RANGES[name]
         return r.high if v != r.high else r.low
@@ -62,11 +64,10 @@ def test_the_margin_key_is_exactly_what_the_searched_scenario_reads(mode):
     the delay, speed and plot window never restart a search; every setting that changes the margin does."""
     base = Settings(mode=mode)
     searched = lambda s: with_delay(scenario_for(s), 0.0, 3.0)  # noqa: E731
-    for f in dataclasses.fields(Settings):
-        if f.name == "mode":
-            continue
-        changed = base.with_(**{f.name: _other(base, f.name)})
-        assert (margin_key(changed) != margin_key(base)) == (searched(changed) != searched(base)), f.name
+    names = [f.name for f in dataclasses.fields(Settings) if f.name not in ("mode", "controller")]
+    for name in names + [f.name for f in dataclasses.fields(ControllerSettings)]:  # each controller field too
+        changed = base.with_(**{name: _other(base, name)})
+        assert (margin_key(changed) != margin_key(base)) == (searched(changed) != searched(base)), name
     for name in ("delay_ms", "speed"):
         assert margin_key(base.with_(**{name: _other(base, name)})) == margin_key(base)
 
@@ -81,7 +82,7 @@ CLI_SETS = {"sinusoid": ["controller.gamma=1e5", "controller.omega_c=12"],
 def test_service_margin_equals_l1arm_critical_delay(mode, capsys):
     """The margin the service shows for a panel state is what `l1arm critical-delay MODE --horizon H --json` prints
     for the same scenario and search (bracket search for the sinusoid, bisection of single runs for the drag task)."""
-    settings = Settings(mode=mode, log10_gamma=5.0, omega_c=12.0)
+    settings = Settings(mode=mode).with_(log10_gamma=5.0, omega_c=12.0)
     c = CHEAP[mode]
     sets = [a for kv in CLI_SETS[mode] for a in ("--set", kv)]
     assert cheap_job(settings).scenario() == with_delay(load_scenario(mode, CLI_SETS[mode]), 0.0, c["horizon_s"])
@@ -105,8 +106,8 @@ def test_service_margin_equals_l1arm_critical_delay(mode, capsys):
 def test_a_setting_change_cancels_the_running_search_and_no_stale_value_is_shown():
     """Γ changed while a search runs: that worker process is terminated, the label says "computing…" for the new Γ at
     once, and every number ever shown was for the settings in force when it was shown (its label names them)."""
-    slow = lambda s: MarginJob.for_settings(s, horizon_s=30.0) if s.log10_gamma == 5.0 else cheap_job(s)  # noqa: E731
-    a, b = Settings(mode="sinusoid"), Settings(mode="sinusoid", log10_gamma=6.0)
+    slow = lambda s: MarginJob.for_settings(s, horizon_s=30.0) if s.controller.log10_gamma == 5.0 else cheap_job(s)  # noqa: E731
+    a, b = Settings(mode="sinusoid"), Settings(mode="sinusoid").with_(log10_gamma=6.0)
     service, rec = _service(job_for=slow, debounce_s=0.2)
     try:
         service.request(a)
@@ -124,7 +125,7 @@ def test_a_setting_change_cancels_the_running_search_and_no_stale_value_is_shown
     for state, current in rec.shown:
         if state.status != "idle":
             assert state.job.key == current  # never a state of settings no longer in force
-    assert [s.job.settings.log10_gamma for s, _ in rec.shown if s.status == "done"] == [6.0] * sum(
+    assert [s.job.settings.controller.log10_gamma for s, _ in rec.shown if s.status == "done"] == [6.0] * sum(
         1 for s, _ in rec.shown if s.status == "done")
 
 
@@ -134,9 +135,9 @@ def test_a_burst_of_changes_starts_one_search():
     service, rec = _service(search_fn=margin_stubs.never_ends, debounce_s=0.5)
     try:
         for k in range(10):
-            service.request(Settings(mode="sinusoid", log10_gamma=3.0 + 0.1 * k))
+            service.request(Settings(mode="sinusoid").with_(log10_gamma=3.0 + 0.1 * k))
         assert wait_for(lambda: service.running_process is not None, timeout=10)
-        assert service.started == 1 and service.state.job.settings.log10_gamma == pytest.approx(3.9)
+        assert service.started == 1 and service.state.job.settings.controller.log10_gamma == pytest.approx(3.9)
         process = service.running_process
         assert os.getpriority(os.PRIO_PROCESS, process.pid) == min(19, os.getpriority(os.PRIO_PROCESS, 0) + 10)
     finally:
@@ -153,7 +154,7 @@ def test_a_crashed_worker_shows_failed_with_its_reason(stub, reason):
         service.request(Settings(mode="sinusoid"))
         assert wait_for(lambda: service.state.status == "failed", timeout=30)
         assert margin_text(service.state, 0.0).startswith(f"margin: failed ({reason})")
-        service.request(Settings(mode="sinusoid", omega_c=8.0))
+        service.request(Settings(mode="sinusoid").with_(omega_c=8.0))
         assert service.state.status == "computing"
     finally:
         service.stop()
@@ -333,7 +334,7 @@ def test_a_burst_of_gamma_values_moves_the_marker_fewer_times_and_ends_on_the_la
     try:
         assert folder.visible
         for k in range(20):
-            view.show(Settings(log10_gamma=3.0 + 0.15 * k))
+            view.show(Settings().with_(log10_gamma=3.0 + 0.15 * k))
         last = 3.0 + 0.15 * 19
         assert wait_for(lambda: view.shown == (last, 12.0), timeout=5)
         assert 1 <= gui.html.writes < 20

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 from app.dashboard.plots import x_range
 from tests.viser_client import free_port
 
@@ -31,5 +31,25 @@ def test_every_update_sends_its_x_range_with_the_data():
             for key, handle in app.plots.handles.items():
                 x = handle.scales["x"]
                 assert x["auto"] is False and tuple(x["range"]) == x_range(t, 10.0), key
+    finally:
+        app.stop()
+
+
+def test_r_tilde_plot_is_drawn_in_a_readable_unit():
+    """r̃ of a few 1e-6 rad/s is drawn in 10^-6 rad/s with a range of a few units, not one tick on a band."""
+    from app.dashboard.plots import next_range
+
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        n = 3
+        t = np.linspace(0.0, 1.0, 50, dtype=np.float32)
+        r = (3e-6 * np.sin(np.outer(t, np.ones(n)) * 20)).astype(np.float32)
+        z = np.zeros((50, n), dtype=np.float32)
+        win = {"t": t, "q": z, "qd": z, "u": z, "r_tilde": r, "force": t * 0, "speed": t * 0}
+        app.plots.update(win, 0.05, 0.05)
+        assert app.plots.handles["r_tilde"].title.endswith("[10^-6 rad/s]")
+        lo, hi = app.plots._ranges["r_tilde"]
+        assert -5 <= lo < -2.9 and 2.9 < hi <= 5
+        assert next_range(None, -5.1, -0.01)[1] >= 0.0  # the top of u's range is above its data: no clipped tick
     finally:
         app.stop()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 from tests.viser_client import ViserTestClient, wait_for
 
 

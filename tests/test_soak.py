@@ -14,7 +14,8 @@ import time
 import pytest
 
 from app.dashboard.app import DashboardApp
-from app.dashboard.params import MODE_LABELS, RANGES, SPEEDS, Settings
+from app.dashboard.allowed_values import MODE_LABELS, RANGES, SPEEDS
+from app.dashboard.settings import Settings
 from controllers import CONTROLLER_TYPES
 from tests.viser_client import ViserTestClient, free_port, wait_for
 

@@ -9,7 +9,6 @@ import viser
 
 from app.config import load_scenario
 
-from . import strict_gui
 from .address import check_bindable
 from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
@@ -20,10 +19,12 @@ from .margin.map import MarginMap
 from .margin.map_view import MarginMapView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
-from .params import Settings, flag
+from .allowed_values import flag
+from .settings import Settings
 from .plot_buffer import points_for
 from .plots import PlotsView
 from .scene import SceneView
+from .viser_internals import install_strict_checkboxes
 
 CONTROL_WIDTH_PX = 330
 PLOTS_WIDTH_PX = 500
@@ -39,7 +40,7 @@ class _View:
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
-        moved = app.scene._robot is not sim.robot
+        moved = app.scene.robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
         app.plots.build(sim.robot.nv, self._ghost_on)
         if moved:
@@ -100,7 +101,7 @@ class DashboardApp:
                  test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None,
                  margin_map: MarginMap | None = None):
         self.settings = settings or Settings()
-        strict_gui.install()  # before the server: a checkbox sent "false" must not become True
+        install_strict_checkboxes()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
         self.origin_policy = OriginPolicy(host, tuple(allowed_origins))
         with checked_serve(self.origin_policy):

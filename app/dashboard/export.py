@@ -10,7 +10,7 @@ from app.config import Scenario
 from app.config.robot_variant import joined
 
 from .live_scenario import scenario_for
-from .params import Settings
+from .settings import Settings
 
 SAVED_DURATION_S = 30.0  # [s] a saved live scenario's duration when its built-in one is open-ended
 OPEN_ENDED_S = 600.0  # [s] built-in durations above this (the drag demo's hour) count as open-ended

@@ -19,60 +19,40 @@ from __future__ import annotations
 
 import logging
 import traceback
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from app.sim import Simulation
 
-from .live_changes import GAIN_KEYS, apply_controller, apply_disturbances
+from .allowed_values import RefusedValue, flag
+from .controller_settings import ControllerSettings
+from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
-from .params import CONTROLLER_GAINS, RANGES, RefusedValue, Settings, choose, clamp, flag
+from .settings import Settings
 
 log = logging.getLogger("l1arm.dashboard")
-
-CONTROLLER_KEYS = frozenset({"controller_type"}) | GAIN_KEYS
 
 
 @dataclass(frozen=True)
 class GhostSettings:
-    """What the ghost's folder sets: on or off, and its controller (type and gains, as the main one's)."""
+    """What the ghost's folder sets: on or off, and its controller (the type that differs most at a
+    glance by default: pd sags under gravity)."""
 
     on: bool = False
-    controller_type: str = "pd"  # the one that differs most at a glance: it sags under gravity
-    log10_gamma: float = 5.0
-    omega_c: float = 12.0  # [rad/s]
-    regressor: str = "running-max"
-    gamma_a: float = 10.0  # Slotine–Li's Γ_a
-    k_d: float = 5.0  # [N m s/rad] Slotine–Li's K_D
-    payload_scale: float = 1.0  # computed torque's model payload / the true one
+    controller: ControllerSettings = field(default_factory=lambda: ControllerSettings(controller_type="pd"))
 
     def __post_init__(self):
-        for name, value in self.as_dict().items():
-            if validated(name, value) != value:  # a number out of its range (a browser's is clamped before)
-                r = RANGES[name]
-                raise RefusedValue(f"ghost {name}", value, f"a number in [{r.low:g}, {r.high:g}]")
+        flag("ghost on", self.on)
+        if not isinstance(self.controller, ControllerSettings):
+            raise RefusedValue("ghost controller", self.controller, "a ControllerSettings")
 
     def with_(self, **changes) -> "GhostSettings":
         return replace(self, **changes)
 
-    def as_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
     def controller_of(self, main: Settings) -> Settings:
         """The main settings with the ghost's controller: the ghost's run is this scenario."""
-        return main.with_(controller_type=self.controller_type, **{k: getattr(self, k) for k in CONTROLLER_GAINS})
-
-
-def validated(name: str, raw):
-    """A ghost field's value from a browser: clamped (numbers) or chosen (types), else RefusedValue."""
-    if name == "on":
-        return flag("ghost on", raw)
-    if name in ("controller_type", "regressor"):
-        return choose(name, raw)
-    if name in RANGES:
-        return clamp(name, raw)
-    raise RefusedValue("ghost setting", name, "one of " + " | ".join(f.name for f in fields(GhostSettings)))
+        return main.with_(controller=self.controller)
 
 
 class Ghost:
@@ -109,7 +89,7 @@ class Ghost:
         return bool(changes)
 
     def apply(self, changes: dict, main_sim: Simulation, main: Settings) -> None:
-        """New ghost settings (validated by ``GhostSettings``): off drops the ghost; on (or a change
+        """New ghost settings ("on", "controller"; validated by ``GhostSettings``): off drops the ghost; on (or a change
         while frozen) forks the main run; a change while running swaps its controller live."""
         old, new = self.settings, self.settings.with_(**changes)
         self.settings = new
@@ -118,11 +98,10 @@ class Ghost:
             return
         if self.sim is None or self.frozen_reason:
             self.sim, self.frozen_reason = main_sim.fork(), ""
-            reference = main  # the fork has the main run's controller: change what differs from it
+            reference = main.controller  # the fork has the main run's controller: change what differs from it
         else:
-            reference = old.controller_of(main)
-        target = new.controller_of(main)
-        apply_controller(self.sim, target, {k for k in CONTROLLER_KEYS if getattr(target, k) != getattr(reference, k)})
+            reference = old.controller
+        apply_controller(self.sim, new.controller, reference, main.robot)
         self._keep_pose()
 
     def follow(self, s: Settings, changed: set[str], old: Settings) -> None:
@@ -169,10 +148,10 @@ class Ghost:
         if self.sim is None:
             return "Off. Ticked, a second controller runs beside this one on the same task and disturbances."
         if self.frozen_reason:
-            return (f"⚠ **Ghost frozen** ({s.controller_type}): {self.frozen_reason}. The main run goes on; "
+            return (f"⚠ **Ghost frozen** ({s.controller.controller_type}): {self.frozen_reason}. The main run goes on; "
                     "change the ghost's type or gains, or Reset, to restart it.")
         ghost, main = self.sim.last, main_sim.last
         if ghost is None or main is None:
-            return f"Ghost *{s.controller_type}* runs in lockstep with the main run."
+            return f"Ghost *{s.controller.controller_type}* runs in lockstep with the main run."
         e_ghost, e_main = float(np.max(np.abs(ghost.q - ghost.qd))), float(np.max(np.abs(main.q - main.qd)))
-        return f"Ghost *{s.controller_type}*: |q − qd|∞ = {e_ghost:.3g} rad (main {e_main:.3g} rad)."
+        return f"Ghost *{s.controller.controller_type}*: |q − qd|∞ = {e_ghost:.3g} rad (main {e_main:.3g} rad)."

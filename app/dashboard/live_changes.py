@@ -8,19 +8,18 @@ from __future__ import annotations
 
 from app.sim import Simulation
 
+from .controller_settings import ControllerSettings
 from .live_scenario import controller_values
-from .params import CONTROLLER_GAINS, Settings
-
-GAIN_KEYS = frozenset(CONTROLLER_GAINS)
+from .settings import Settings
 
 
-def apply_controller(sim: Simulation, s: Settings, changed: set[str]) -> None:
-    """The controller's gains and type from ``s`` where ``changed`` names them (a new type starts
-    from r̂ = r; the run goes on)."""
-    if changed & GAIN_KEYS:
-        sim.set_controller_config(sim.config.replace(**controller_values(sim.config, s)))
-    if "controller_type" in changed:
-        sim.set_controller_type(s.controller_type)
+def apply_controller(sim: Simulation, new: ControllerSettings, old: ControllerSettings, robot: str) -> None:
+    """The controller ``new`` where it differs from ``old`` (the one ``sim`` runs): its gains, then
+    its type (a new type starts from r̂ = r; the run goes on)."""
+    if new.with_(controller_type=old.controller_type) != old:
+        sim.set_controller_config(sim.config.replace(**controller_values(sim.config, new, robot)))
+    if new.controller_type != old.controller_type:
+        sim.set_controller_type(new.controller_type)
 
 
 def apply_disturbances(sim: Simulation, s: Settings, changed: set[str], old: Settings) -> None:

@@ -7,21 +7,23 @@ from dataclasses import replace
 from app.config import Scenario, for_robot, load_scenario
 from app.sim import Simulation, make_simulation
 
-from .params import RANGES, Settings, has_payload
+from .allowed_values import RANGES
+from .controller_settings import ControllerSettings, has_payload
+from .settings import Settings
 
 LIVE_DURATION_S = 1e9  # a live run has no end
 LIVE_DT_S = 0.001  # every mode runs the 1 kHz controller here: interactive real time comes first
 # (the CLI's step and switching scenarios use finer periods for their reported numbers)
 
 
-def controller_values(config, s: Settings) -> dict:
-    """The panel's controller gains as fields of ``config`` (an ControllerConfig or the scenario's controller
+def controller_values(config, c: ControllerSettings, robot: str) -> dict:
+    """A folder's controller gains as fields of ``config`` (a ControllerConfig or the scenario's controller
     section), for the scenario and for live changes alike. A robot without a payload keeps its
     model's payload scale at 1 (there is nothing to scale)."""
-    return {"gamma": s.gamma, "omega_c": s.omega_c, "regressor": s.regressor,
-            "slotine_li": replace(config.slotine_li, gamma_a=s.gamma_a, k_d=s.k_d),
+    return {"gamma": c.gamma, "omega_c": c.omega_c, "regressor": c.regressor,
+            "slotine_li": replace(config.slotine_li, gamma_a=c.gamma_a, k_d=c.k_d),
             "computed_torque": replace(config.computed_torque,
-                                       payload_scale=s.payload_scale if has_payload(s.robot) else 1.0)}
+                                       payload_scale=c.payload_scale if has_payload(robot) else 1.0)}
 
 
 def scenario_for(settings: Settings) -> Scenario:
@@ -32,7 +34,8 @@ def scenario_for(settings: Settings) -> Scenario:
     changes = {
         "duration": LIVE_DURATION_S,
         "sim": replace(sc.sim, dt=LIVE_DT_S),
-        "controller": replace(sc.controller, type=s.controller_type, **controller_values(sc.controller, s)),
+        "controller": replace(sc.controller, type=s.controller.controller_type,
+                              **controller_values(sc.controller, s.controller, s.robot)),
         "delay": replace(sc.delay, seconds=s.delay_ms / 1000.0, applies_to=s.applies_to),
         "noise": replace(sc.noise, velocity=s.noise),
         "base_motion": replace(sc.base_motion, enabled=s.base_motion),

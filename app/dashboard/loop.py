@@ -22,7 +22,7 @@ from .ghost import Ghost
 from .inbox import Inbox
 from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
-from .params import REBUILD, Settings
+from .settings import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
 from .rtf import RTF_WARN, RealTimeMeter
 from .status import status_lines
@@ -182,7 +182,7 @@ class SimulationLoop:
 
     def _apply_live(self, changed: set[str], old: Settings) -> None:
         s = self.settings
-        apply_controller(self.sim, s, changed)  # the main controller only: the ghost has its own
+        apply_controller(self.sim, s.controller, old.controller, s.robot)  # the main run's only: the ghost has its own
         if "delay_ms" in changed:
             # ramped, not jumped: a jump of 200 ms replays the last 200 ms of commands at once, a kick
             # that near the critical delay can start a divergence the same delay from Reset never has

@@ -10,10 +10,11 @@ import html
 
 from robots import robot_names
 
+from .allowed_values import CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, choose, clamp, flag
+from .controller_folder import ControllerFolder
 from .ghost_panel import GhostPanel
 from .help import HELP_MD
-from .params import (CHOICES, CONTROLLER_NOTES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, Settings,
-                     choose, clamp, flag, uses, has_payload, CONTROLLER_GAINS, GAIN_LABELS)
+from .settings import Settings
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
 
@@ -61,17 +62,8 @@ class Panel:
                       settings.robot)
             self.alpha = self._slider("Step α [rad]", "alpha", settings.alpha)
         with gui.add_folder("Controller"):
-            self._add("controller_type", gui.add_dropdown("Controller", options=list(CHOICES["controller_type"]),
-                                                          initial_value=settings.controller_type),
-                      settings.controller_type)
-            self.controller_note = gui.add_markdown(CONTROLLER_NOTES.get(settings.controller_type, ""))
-            self.gamma = self._slider(GAIN_LABELS["log10_gamma"], "log10_gamma", settings.log10_gamma)
-            self.gamma_text = gui.add_markdown(self._gamma_md(settings.log10_gamma))
-            self._slider(GAIN_LABELS["omega_c"], "omega_c", settings.omega_c)
-            self._add("regressor", gui.add_dropdown("Regressor", options=list(CHOICES["regressor"]),
-                                                    initial_value=settings.regressor), settings.regressor)
-            for key in ("gamma_a", "k_d", "payload_scale"):
-                self._slider(GAIN_LABELS[key], key, getattr(settings, key))
+            self.controller = ControllerFolder(gui, settings.controller, lambda c: inbox.put("controller", c),
+                                               self._refused)
         self.ghost = GhostPanel(server, inbox, self._notify_refused)  # its own folder, right after the controller's
         with gui.add_folder("Disturbances"):
             self.delay = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
@@ -113,10 +105,6 @@ class Panel:
                                                          initial_value=value), value)
 
     @staticmethod
-    def _gamma_md(log10_gamma: float) -> str:
-        return f"Γ = {10.0 ** log10_gamma:.3g}"
-
-    @staticmethod
     def _rule_md(s: Settings) -> str:
         if s.paper_rule:
             return "Follow above F_cr or V_cr; static below both (the paper's rule)."
@@ -156,10 +144,7 @@ class Panel:
             taken = take_value(event, self.good, key, lambda raw: self._validate(key, raw), self._refused)
             if taken is None:
                 return
-            value, _ = taken
-            if key == "log10_gamma":
-                self.gamma_text.content = self._gamma_md(value)
-            self.inbox.put(key, value)
+            self.inbox.put(key, taken[0])
 
     def _refused(self, event, message: str) -> None:
         self.refused += 1
@@ -180,16 +165,15 @@ class Panel:
             self.good[key] = shown
             if handle.value != shown:
                 handle.value = shown
+        self.controller.applied(s.controller)
         self.rule_text.content = self._rule_md(s)
         self.show_for(s)
 
     def show_for(self, s: Settings) -> None:
         """Show only the controls that act in the chosen task."""
         self.alpha.visible = s.mode == "step"
-        for key in CONTROLLER_GAINS:  # only the gains the chosen type uses
-            self.handles[key].visible = uses(s.controller_type, key) and (key != "payload_scale" or has_payload(s.robot))
-        self.gamma_text.visible = self.gamma.visible
-        self.controller_note.content = CONTROLLER_NOTES.get(s.controller_type, "")
+        self.controller.show_for(s.controller, s.robot)  # only the gains the chosen type uses
+        self.ghost.set_robot(s.robot)
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"
 

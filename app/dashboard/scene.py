@@ -123,6 +123,11 @@ class SceneView:
         self.drags += 1
         self.inbox.put("wrist", clamped)
 
+    @property
+    def robot(self):
+        """The robot the scene shows (None before the first)."""
+        return self._robot
+
     def frame(self, clients) -> None:
         """Point every given client's camera at the robot (on load, robot change and Reset view)."""
         if self._robot is None:

@@ -9,7 +9,8 @@ from app.errors import DashboardArgumentError, quoted
 from robots import robot_names
 
 from .margin.map import load_margin_map
-from .params import MODES, Settings
+from .allowed_values import MODES
+from .settings import Settings
 
 
 def settings_from_args(robot: str | None, scenario: str) -> Settings:

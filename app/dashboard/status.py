@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .params import SPEED_LABELS
+from .allowed_values import SPEED_LABELS
 
 MODE_TEXT = {"static": "static positioning", "follow": "command following",
              "init": "initialising (holding the start pose)"}
@@ -36,5 +36,5 @@ def status_lines(loop) -> list[str]:
     elif loop.paused:
         third = "paused — ▶ Play (space) resumes, → steps one period"
     elif loop.ghost.frozen_reason:
-        third = f"ghost frozen ({loop.ghost.settings.controller_type}): {loop.ghost.frozen_reason}"
+        third = f"ghost frozen ({loop.ghost.settings.controller.controller_type}): {loop.ghost.frozen_reason}"
     return [first, mode, third]

@@ -4,7 +4,7 @@ so that no client keeps or spreads a value the server did not take."""
 
 from __future__ import annotations
 
-from .params import RefusedValue
+from .allowed_values import RefusedValue
 
 
 def take_value(event, good: dict, key: str, validate, refused):

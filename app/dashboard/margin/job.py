@@ -16,11 +16,11 @@ from app.config import Scenario
 from app.errors import AppError
 
 from ..live_scenario import scenario_for
-from ..params import RANGES, Settings
+from ..allowed_values import RANGES
+from ..settings import Settings
 
 #: the settings every mode's margin depends on
-MARGIN_FIELDS = ("robot", "mode", "controller_type", "log10_gamma", "omega_c", "regressor", "gamma_a", "k_d",
-                 "payload_scale", "noise", "base_motion", "applies_to")
+MARGIN_FIELDS = ("robot", "mode", "controller", "noise", "base_motion", "applies_to")
 #: and those a mode's scenario also reads (the step's target; the switching thresholds)
 MODE_FIELDS = {"step": ("alpha",), "drag": ("f_cr", "v_cr", "paper_rule"), "switching": ("f_cr", "v_cr", "paper_rule")}
 #: [s] the run length searched: tracking runs go 16 delays to a batch (30 s take ~13 s of one core);

@@ -18,7 +18,7 @@ import numpy as np
 
 from .view import gamma_text
 from .map import MarginMap, marker_fraction
-from ..params import Settings
+from ..settings import Settings
 
 MIN_INTERVAL_S = 0.25  # [s] between two updates of the map's marker
 FIG_IN = (3.2, 2.6)  # [in] at DPI
@@ -85,7 +85,7 @@ class MarginMapView:
         self.map = margin_map
         self._png_b64 = base64.b64encode(png).decode("ascii")
         self._lock = threading.Lock()
-        self._wanted = (settings.log10_gamma, settings.omega_c)
+        self._wanted = (settings.controller.log10_gamma, settings.controller.omega_c)
         self.shown = self._wanted
         self._last = 0.0  # time.monotonic() of the last update
         self._timer: threading.Timer | None = None
@@ -98,7 +98,7 @@ class MarginMapView:
 
     def show(self, settings: Settings) -> None:
         with self._lock:
-            self._wanted = (settings.log10_gamma, settings.omega_c)
+            self._wanted = (settings.controller.log10_gamma, settings.controller.omega_c)
             if self._wanted == self.shown or self._timer is not None:
                 return  # nothing new, or the pending update will show it
             wait = self._last + MIN_INTERVAL_S - time.monotonic()

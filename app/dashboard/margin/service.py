@@ -27,7 +27,7 @@ from app.errors import AppError
 
 from .job import MarginJob
 from .worker import first_line, lower_priority, search, work, worker_niceness
-from ..params import Settings
+from ..settings import Settings
 
 log = logging.getLogger("l1arm.dashboard.margin")
 

@@ -10,35 +10,30 @@ from __future__ import annotations
 import math
 import time
 
-from viser._messages import GuiSliderMark  # viser 1.1.1 has no public setter for a slider's marks
-
 from .service import MarginState
 from .job import MarginJob
-from ..params import GAINS_BY_TYPE, RANGES, Settings, has_payload, uses
+from ..allowed_values import RANGES
+from ..controller_settings import ControllerSettings, gamma_text, has_payload
+from ..settings import Settings
+from ..viser_internals import set_slider_marks
 
 MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task without the drag: the wrist held where it attaches",
                 "switching": "the scripted switching run"}
 
 
-def gamma_text(gamma: float) -> str:
-    """1e5, 3.16e5: Γ as the paper writes it."""
-    mantissa, exponent = f"{gamma:.2e}".split("e")
-    mantissa = mantissa.rstrip("0").rstrip(".")
-    return f"{mantissa}e{int(exponent)}"
-
-
 def settings_text(job: MarginJob) -> str:
     """The settings and search a margin is for: "Γ = 1e5, ωc = 12, l1, sinusoid, 30 s horizon"."""
     s: Settings = job.settings
-    gains = {"log10_gamma": f"Γ = {gamma_text(s.gamma)}", "omega_c": f"ωc = {s.omega_c:g}",
-             "gamma_a": f"Γ_a = {s.gamma_a:g}", "k_d": f"K_D = {s.k_d:g}",
-             "payload_scale": f"model payload ×{s.payload_scale:g}" if has_payload(s.robot) else "",
-             "regressor": f"regressor {s.regressor}" if s.regressor != Settings.regressor else ""}
-    parts = [gains[g] for g in GAINS_BY_TYPE[s.controller_type] if g != "regressor"]
-    parts += [s.controller_type, f"step α = {s.alpha:g} rad" if s.mode == "step" else MODE_PHRASES[s.mode]]
+    c = s.controller
+    gains = {"log10_gamma": f"Γ = {gamma_text(c.gamma)}", "omega_c": f"ωc = {c.omega_c:g}",
+             "gamma_a": f"Γ_a = {c.gamma_a:g}", "k_d": f"K_D = {c.k_d:g}",
+             "payload_scale": f"model payload ×{c.payload_scale:g}" if has_payload(s.robot) else "",
+             "regressor": f"regressor {c.regressor}" if c.regressor != ControllerSettings.regressor else ""}
+    parts = [gains[g] for g in c.gains if g != "regressor"]
+    parts += [c.controller_type, f"step α = {s.alpha:g} rad" if s.mode == "step" else MODE_PHRASES[s.mode]]
     if s.robot != "paper-arm":
         parts.append(s.robot)
-    if uses(s.controller_type, "regressor"):
+    if "regressor" in c.gains:
         parts.append(gains["regressor"])
     if s.noise:
         parts.append(f"noise {s.noise:g} rad/s")
@@ -104,6 +99,5 @@ class MarginView:
         text = margin_text(state, self._clock())
         if self.label.content != text:
             self.label.content = text
-        marks = tuple(GuiSliderMark(value=float(v), label=lab) for v, lab in margin_marks(state))
-        self.slider._marks = marks  # viser skips an unchanged value
+        set_slider_marks(self.slider, margin_marks(state))  # viser 1.1.1 has no public setter
 

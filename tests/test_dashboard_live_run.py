@@ -1,0 +1,85 @@
+"""The live run headless: live changes act as a controls engineer expects (a delay raised mid-run, a step's
+new target, the switching rule), and every robot runs every task."""
+
+import numpy as np
+import pytest
+
+from app.dashboard.allowed_values import MODES
+from app.dashboard.loop import SimulationLoop
+from app.sim.divergence import JUMP_GRACE_S, DivergenceMonitor
+from robots import robot_names
+from tests.headless_loop import headless, run
+
+
+@pytest.mark.parametrize("delay_ms", [150.0, 200.0])
+def test_delay_raised_live_stays_bounded(delay_ms):
+    """Sinusoid, delay raised from 0 mid-run: bounded for 30 s, as from Reset (history kept, change ramped)."""
+    loop = headless(mode="sinusoid")
+    run(loop, 5.0)
+    loop.inbox.put("delay_ms", delay_ms)
+    loop.apply_pending()
+    run(loop, 30.0)
+    assert loop.sim.delay_steps == int(delay_ms)  # ramped in at DELAY_RATE, then held
+    assert loop.sim.status == "ok" and not loop.halted_reason
+    assert np.max(np.abs(loop.plots.window(10.0)["q"] - loop.plots.window(10.0)["qd"])) < 0.5
+
+
+def test_step_alpha_jump_is_not_a_divergence():
+    """Step α from 1 to −2 mid-run (a 3 rad jump of qd) is a command, not a divergence."""
+    loop = headless(mode="step")
+    run(loop, 3.0)
+    loop.inbox.put("alpha", -2.0)
+    loop.apply_pending()
+    run(loop, 10.0)
+    assert loop.sim.status == "ok", loop.sim.reason
+    assert np.max(np.abs(loop.plots.window(5.0)["q"] - loop.plots.window(5.0)["qd"])) < 0.05
+
+
+def test_divergence_monitor_widens_for_a_jump_and_then_returns_to_the_bound():
+    """A jump of 3 rad widens the 3 rad bound to 6 rad for the grace time; after it the bound is 3 again."""
+    m = DivergenceMonitor(3.0)
+    assert m.exceeded(0.0, 3.2)
+    m.reference_jumped(1.0, 3.0)
+    assert not m.exceeded(1.0, 5.9) and m.exceeded(1.0, 6.1) and m.exceeded(1.0, float("nan"))
+    assert m.exceeded(1.0 + JUMP_GRACE_S, 3.2) and m.limit == 3.0
+
+
+def _switches_in_slow_drag(loop: SimulationLoop) -> int:
+    run(loop, 5.0)  # past the 4 s initialisation
+    sim = loop.sim
+    p0, n0 = sim.wrist_position().copy(), len(sim.supervisor.log)
+    for k in range(1500):  # 15 s at 1 cm/s
+        sim.task.set_wrist(p0 + np.array([0.0, 0.01 * k * 0.01, 0.0]))
+        loop._guarded_steps(10)
+    return len(sim.supervisor.log) - n0
+
+
+def test_slow_drag_does_not_flicker_with_the_dashboard_default_hysteresis():
+    """A 15 s drag at 1 cm/s: the dashboard's default rule switches once; the paper's rule (one click) flickers."""
+    assert _switches_in_slow_drag(headless()) <= 2
+    assert _switches_in_slow_drag(headless(paper_rule=True)) >= 10
+
+
+def test_thresholds_are_printed_with_the_digits_that_make_them_true():
+    """The status says the exact thresholds a switch crossed (0.005 N, not a rounded 0.05 N)."""
+    loop = headless()
+    run(loop, 5.0)
+    sim = loop.sim
+    sim.task.set_wrist(sim.wrist_position() + np.array([0.0, 0.05, 0.0]))
+    run(loop, 1.0)
+    assert "(|F| > 0.05 N or |v_ee| > 0.05 m/s)" in loop.status_text()
+    sim.task.set_wrist(sim.ee_position)
+    for _ in range(20):
+        run(loop, 0.5)
+        if sim.mode == "static":
+            break
+    assert "(|F| < 0.005 N and |v_ee| < 0.005 m/s)" in loop.status_text()
+
+
+@pytest.mark.parametrize("robot", robot_names())
+@pytest.mark.parametrize("mode", MODES)
+def test_every_robot_runs_every_task_with_its_defaults_for_30_s(robot, mode):
+    """Per-robot defaults (for_robot): every catalog robot runs every dashboard task for 30 simulated s."""
+    loop = headless(robot=robot, mode=mode)
+    run(loop, 30.0)
+    assert loop.sim.status == "ok", f"{robot} {mode}: {loop.sim.reason}"
