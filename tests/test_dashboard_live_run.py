@@ -83,3 +83,39 @@ def test_every_robot_runs_every_task_with_its_defaults_for_30_s(robot, mode):
     loop = headless(robot=robot, mode=mode)
     run(loop, 30.0)
     assert loop.sim.status == "ok", f"{robot} {mode}: {loop.sim.reason}"
+
+
+def test_reset_while_paused_stays_paused_and_after_a_halt_runs():
+    """Reset (r) while paused restarts at t = 0 and stays paused; Reset after a halt starts the new run."""
+    loop = headless(mode="sinusoid")
+    run(loop, 0.5)
+    loop.inbox.command("pause")
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    assert loop.sim.t == 0.0 and loop.paused
+    loop._halt("diverged at t = 1.000 s: test")
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    assert loop.sim.t == 0.0 and not loop.paused and not loop.halted_reason
+
+
+def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
+    """A divergence past the 3 rad bound reads "|q − qd|∞ > 3 rad" (never "3 rad exceeds the bound 3 rad");
+    a measured factor above the target says it is catching up."""
+    from app.dashboard.status import short_reason
+
+    assert short_reason("diverged at t = 2.000 s: |q − qd|∞ = 3 rad exceeds the bound 3 rad") == \
+        "diverged at t = 2.000 s: |q − qd|∞ > 3 rad"
+    assert short_reason("the state is not finite") == "the state is not finite"
+    loop = headless(mode="sinusoid", delay_ms=400.0)
+    run(loop, 1.0)
+    loop.real_time_factor = 1.87
+    assert loop.status_lines()[0].endswith("measured ×1.87 (catching up)")
+    loop.inbox.put("speed", 8.0)
+    loop.apply_pending()
+    for _ in range(200):
+        if loop.halted_reason:
+            break
+        loop._guarded_steps(500)
+    row = loop.status_lines()[2]
+    assert row.startswith("⚠ HALTED: diverged at t = ") and "rad exceeds" not in row and len(row) < 60, row

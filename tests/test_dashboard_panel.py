@@ -101,3 +101,20 @@ def test_every_controller_type_names_the_gains_it_uses():
     assert set(GAINS_BY_TYPE) == set(CONTROLLER_TYPES) == set(CONTROLLER_NOTES)
     assert all(set(g) <= set(CONTROLLER_GAINS) for g in GAINS_BY_TYPE.values())
     assert all(CONTROLLER_NOTES[k] for k in CONTROLLER_TYPES if k != "l1")
+
+
+def test_save_and_download_save_at_once_and_their_note_closes_itself(dash):
+    """Save scenario and Download data each start a download saved at once (no link left in a notification
+    that never closes) and show one note that closes itself within seconds."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        for button, name in (("Save scenario (YAML for l1arm run)", ".yaml"),
+                             ("Download data (CSV of the plot window)", ".csv")):
+            c.click(button)
+            start = c.until(lambda m: m.get("type") == "FileTransferStartDownload" and m["filename"].endswith(name))
+            assert start["save_immediately"] is True
+            note = c.until(lambda m: m.get("type") == "NotificationShowMessage" and start["filename"] in str(m))
+            assert note["props"]["auto_close_seconds"] is not None and note["props"]["auto_close_seconds"] <= 5.0
+    finally:
+        c.close()

@@ -53,3 +53,22 @@ def test_r_tilde_plot_is_drawn_in_a_readable_unit():
         assert next_range(None, -5.1, -0.01)[1] >= 0.0  # the top of u's range is above its data: no clipped tick
     finally:
         app.stop()
+
+
+def test_a_zero_or_round_off_signal_is_drawn_flat_on_a_readable_axis():
+    """pd's u ≡ 0 gets a y range 0.1 N m wide around 0 (ticks ±0.05, not "0, 0, -0"); r̃ of 1e-18 rad/s
+    stays in rad/s on a span of 1 (round-off is not drawn as a signal in 10^-18 rad/s)."""
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        n = 3
+        t = np.linspace(0.0, 1.0, 50, dtype=np.float32)
+        z = np.zeros((50, n), dtype=np.float32)
+        win = {"t": t, "q": z, "qd": z, "u": z, "r_tilde": z + np.float32(1e-18), "force": t * 0, "speed": t * 0}
+        app.plots.update(win, 0.05, 0.05)
+        lo, hi = app.plots._ranges["u"]
+        assert lo < 0.0 < hi and hi - lo >= 0.1 and hi - lo <= 0.2
+        assert app.plots.handles["r_tilde"].title.endswith("[rad/s]")
+        lo, hi = app.plots._ranges["r_tilde"]
+        assert hi - lo >= 1.0
+    finally:
+        app.stop()

@@ -30,6 +30,16 @@ CONTROL_WIDTH_PX = 330
 PLOTS_WIDTH_PX = 500
 
 
+DOWNLOAD_NOTE_S = 3.0  # [s] the "saved" note closes itself after this
+
+
+def _download(client, filename: str, text: str) -> None:
+    """Save ``text`` in the browser's downloads at once (no link left open), with a note that closes itself."""
+    client.send_file_download(filename, text.encode(), save_immediately=True)
+    client.add_notification("Downloaded", f"{filename} ({len(text.encode()) / 1000:.1f} kB) is in your downloads.",
+                            auto_close_seconds=DOWNLOAD_NOTE_S, color="green")
+
+
 class _View:
     """What the simulation thread publishes to (runs on the simulation thread)."""
 
@@ -93,7 +103,7 @@ class _View:
     def send_csv(self, client_id, text: str) -> None:
         client = self.app.server.get_clients().get(int(client_id))
         if client is not None:
-            client.send_file_download("l1arm-plot-window.csv", text.encode())
+            _download(client, "l1arm-plot-window.csv", text)
 
 
 class DashboardApp:
@@ -176,7 +186,7 @@ class DashboardApp:
         def _(event) -> None:
             s = self.loop.settings
             text = scenario_yaml(saved_scenario(s, load_scenario(s.mode).duration))
-            event.client.send_file_download(f"l1arm-{s.mode}-{s.robot}.yaml", text.encode())
+            _download(event.client, f"l1arm-{s.mode}-{s.robot}.yaml", text)
 
         panel.download.on_click(lambda event: inbox.command(f"download:{event.client.client_id}"))
         for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),

@@ -145,8 +145,12 @@ class SimulationLoop:
 
     def _command(self, cmd: str) -> None:
         if cmd == "reset":
+            keep_paused = self.paused and not self.halted_reason  # paused by the user: stays paused
             self._rebuild()
-            self.view.notify("Reset", "The simulation restarted from its initial state.")
+            if keep_paused:
+                self._pause()
+            self.view.notify("Reset", "The simulation restarted from its initial state"
+                             + (" (paused: ▶ Play or space runs it)." if keep_paused else "."))
         elif cmd == "toggle":
             self._resume() if self.paused else self._pause()
         elif cmd == "pause":

@@ -28,6 +28,10 @@ COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e3
 PLOT_HEIGHT_PX = 250
 R_TILDE_TITLE = "prediction error r̃"
 GHOST_DASH = [6, 4]
+#: the smallest y span each chart draws, in its unit: a zero or round-off signal (pd's u ≡ 0, r̃ of
+#: 1e-18 rad/s in a static hold) is drawn flat on a readable axis, not as ticks "0, 0, -0"
+SPAN_FLOOR = {"q": 1e-3, "u": 0.1, "error": 1e-3, "force": 1e-3, "r_tilde": 1.0}  # [rad], [N m], …
+R_TILDE_FLOOR = 1e-9  # [rad/s] a smaller r̃ is round-off: drawn in rad/s, flat on a span of 1
 
 
 def nice_ceiling(x: float) -> float:
@@ -39,11 +43,12 @@ def nice_ceiling(x: float) -> float:
     return 10.0 ** (k + 1)
 
 
-def next_range(current: tuple[float, float] | None, lo: float, hi: float) -> tuple[float, float]:
+def next_range(current: tuple[float, float] | None, lo: float, hi: float,
+               floor: float = 1e-3) -> tuple[float, float]:
     """A y range holding [lo, hi] with some headroom, its ends on a grid of 1, 2 or 5 × 10^k (about
-    four ticks); ``current`` if it still holds the data and is not over 4× too wide (so the axis
-    does not move at every update)."""
-    span = max(hi - lo, 0.05 * max(abs(lo), abs(hi)), 1e-3)
+    four ticks), at least ``floor`` wide; ``current`` if it still holds the data and is not over 4×
+    too wide (so the axis does not move at every update)."""
+    span = max(hi - lo, 0.05 * max(abs(lo), abs(hi)), floor)
     if current is not None:
         c_lo, c_hi = current
         if c_lo <= lo and hi <= c_hi and (c_hi - c_lo) <= 4.0 * span * 1.3:
@@ -137,7 +142,7 @@ class PlotsView:
         if finite:
             lo = float(min(np.min(c) for c in finite))
             hi = float(max(np.max(c) for c in finite))
-            y = next_range(self._ranges.get(key), lo, hi)
+            y = next_range(self._ranges.get(key), lo, hi, SPAN_FLOOR[key])
         if (x, y) != (self._x.get(key), self._ranges.get(key)):
             self._x[key], self._ranges[key] = x, y
             self.handles[key].scales = _scales(x, y)
@@ -163,7 +168,10 @@ class PlotsView:
         f_cols = [win["force"], np.float32(f_cr) * ones, win["speed"], np.float32(v_cr) * ones]
         r = win["r_tilde"]
         peak = float(np.max(np.abs(r))) if r.size else 0.0
-        exp = 3 * math.floor(math.log10(peak) / 3) if peak > 0 and math.isfinite(peak) else 0
+        if not math.isfinite(peak):
+            exp = self._r_exp
+        else:  # round-off below R_TILDE_FLOOR is drawn as the flat line it is
+            exp = 3 * math.floor(math.log10(peak) / 3) if peak >= R_TILDE_FLOOR else 0
         if exp != self._r_exp:
             self._r_exp = exp
             self._ranges.pop("r_tilde", None)

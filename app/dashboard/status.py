@@ -2,10 +2,22 @@
 
 from __future__ import annotations
 
+import re
+
 from .allowed_values import SPEED_LABELS
+from .rtf import RTF_WARN
 
 MODE_TEXT = {"static": "static positioning", "follow": "command following",
              "init": "initialising (holding the start pose)"}
+
+
+#: the engine's divergence reason, "|q − qd|∞ = 3 rad exceeds the bound 3 rad" (3.0004 shown as 3)
+_BOUND = re.compile(r"\|q − qd\|∞ = \S+ rad exceeds the bound (\S+) rad")
+
+
+def short_reason(reason: str) -> str:
+    """A halt's reason in a status row: "|q − qd|∞ > 3 rad", not a rounded "3 rad exceeds the bound 3 rad"."""
+    return _BOUND.sub(lambda m: f"|q − qd|∞ > {m.group(1)} rad", reason)
 
 
 def status_lines(loop) -> list[str]:
@@ -17,6 +29,8 @@ def status_lines(loop) -> list[str]:
         rt = f"real time {speed} · paused"
     else:
         rt = f"real time {speed}, measured ×{loop.real_time_factor * s.speed:.2f}"
+        if loop.real_time_factor > 2.0 - RTF_WARN:  # above the target: making up for a stall
+            rt += " (catching up)"
     first = f"t = {sim.t:.3f} s · {rt}"
     mode = MODE_TEXT.get(sim.mode, "trajectory tracking")
     sup = sim.supervisor
@@ -30,7 +44,7 @@ def status_lines(loop) -> list[str]:
             mode += f" (|F| < {k * sup.f_cr:.4g} N and |v_ee| < {k * sup.v_cr:.4g} m/s)"
     third = ""
     if loop.halted_reason:
-        third = f"⚠ HALTED: {loop.halted_reason}"
+        third = f"⚠ HALTED: {short_reason(loop.halted_reason)}"
     elif loop.behind and not loop.paused:
         third = f"⚠ cannot keep up: measured ×{loop.real_time_factor * s.speed:.2f} < target {speed}"
     elif loop.paused:

@@ -71,7 +71,8 @@ def margin_text(state: MarginState, now: float) -> str:
         return f"delay margin: none, unbounded even without delay ({about}; computed {age})"
     if math.isinf(state.unbounded_min_s):
         return f"delay margin > {top_ms:.0f} ms: bounded at every delay tried ({about}; computed {age})"
-    return (f"delay margin ≈ {state.bounded_max_s * 1e3:.0f} ms ({about}; computed {age}); "
+    number = "< 1 ms" if state.bounded_max_s < 0.5e-3 else f"≈ {state.bounded_max_s * 1e3:.0f} ms"  # not "≈ 0"
+    return (f"delay margin {number} ({about}; computed {age}); "
             f"a delay in force from the start diverges past it within the horizon (raised mid-run, one can "
             f"diverge a little below it)")
 
