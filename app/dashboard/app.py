@@ -9,7 +9,6 @@ import viser
 
 from app.config import load_scenario
 
-from . import strict_gui
 from .address import check_bindable
 from .export import saved_scenario, scenario_yaml
 from .inbox import Inbox
@@ -20,13 +19,25 @@ from .margin.map import MarginMap
 from .margin.map_view import MarginMapView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
-from .params import Settings, flag
+from .allowed_values import flag
+from .settings import Settings
 from .plot_buffer import points_for
 from .plots import PlotsView
 from .scene import SceneView
+from .viser_internals import install_strict_checkboxes
 
 CONTROL_WIDTH_PX = 330
 PLOTS_WIDTH_PX = 500
+
+
+DOWNLOAD_NOTE_S = 3.0  # [s] the "saved" note closes itself after this
+
+
+def _download(client, filename: str, text: str) -> None:
+    """Save ``text`` in the browser's downloads at once (no link left open), with a note that closes itself."""
+    client.send_file_download(filename, text.encode(), save_immediately=True)
+    client.add_notification("Downloaded", f"{filename} ({len(text.encode()) / 1000:.1f} kB) is in your downloads.",
+                            auto_close_seconds=DOWNLOAD_NOTE_S, color="green")
 
 
 class _View:
@@ -39,7 +50,7 @@ class _View:
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
-        moved = app.scene._robot is not sim.robot
+        moved = app.scene.robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
         app.plots.build(sim.robot.nv, self._ghost_on)
         if moved:
@@ -50,7 +61,8 @@ class _View:
 
     def plot(self, buf, settings, window_s) -> None:
         ghost = self._ghost_on
-        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost)
+        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost,
+                              window_s)
 
     def ghost_applied(self, ghost) -> None:
         self._ghost_on = ghost.settings.on
@@ -91,7 +103,7 @@ class _View:
     def send_csv(self, client_id, text: str) -> None:
         client = self.app.server.get_clients().get(int(client_id))
         if client is not None:
-            client.send_file_download("l1arm-plot-window.csv", text.encode())
+            _download(client, "l1arm-plot-window.csv", text)
 
 
 class DashboardApp:
@@ -99,7 +111,7 @@ class DashboardApp:
                  test_mode: bool = False, allowed_origins: tuple[str, ...] = (), margin_job=None,
                  margin_map: MarginMap | None = None, allowed_hosts: tuple[str, ...] = ()):
         self.settings = settings or Settings()
-        strict_gui.install()  # before the server: a checkbox sent "false" must not become True
+        install_strict_checkboxes()  # before the server: a checkbox sent "false" must not become True
         check_bindable(host, port)
         self.origin_policy = OriginPolicy(host, tuple(allowed_origins), tuple(allowed_hosts))
         with checked_serve(self.origin_policy):
@@ -174,7 +186,7 @@ class DashboardApp:
         def _(event) -> None:
             s = self.loop.settings
             text = scenario_yaml(saved_scenario(s, load_scenario(s.mode).duration))
-            event.client.send_file_download(f"l1arm-{s.mode}-{s.robot}.yaml", text.encode())
+            _download(event.client, f"l1arm-{s.mode}-{s.robot}.yaml", text)
 
         panel.download.on_click(lambda event: inbox.command(f"download:{event.client.client_id}"))
         for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),
