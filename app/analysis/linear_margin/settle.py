@@ -1,0 +1,91 @@
+"""The equilibrium of a static hold: the scenario run undelayed until its state stops moving.
+
+At a static hold (a constant reference: the step's target, static positioning) the settled
+closed loop is an equilibrium of the one-period map. The run goes on in chunks until the state's
+largest change over one period, scaled by (1 + |z|), falls below ``tol`` (``residual``), or
+fails with a clear error naming the residual: then it is not a static hold (a moving reference,
+noise, base motion, or a run that has not settled by ``max_time``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from app.config import Scenario
+from app.errors import AppError
+from app.sim.simulation import Simulation
+
+from .engine_state import check_supported, get_state, projection_active
+
+TOL = 1e-9  # largest scaled change of the state over one period at an equilibrium
+CHUNK_S = 0.5  # [s] between checks
+
+
+class NotSettled(AppError):
+    """The run did not reach an equilibrium: carries the residual and the time reached."""
+
+    def __init__(self, message: str, residual: float, t: float):
+        super().__init__(message)
+        self.residual, self.t = residual, t
+
+
+def undelayed(scenario: Scenario) -> Scenario:
+    return dataclasses.replace(scenario, delay=dataclasses.replace(scenario.delay, seconds=0.0))
+
+
+def live_simulation(scenario: Scenario, robot=None) -> Simulation:
+    """The scenario's simulation, undelayed, keeping one period of command history (so that the
+    loop can be broken at the delayed signal: ``engine_state.break_loop``)."""
+    check_supported(scenario.controller.type)
+    return Simulation(undelayed(scenario), robot, delay_capacity_s=scenario.sim.dt)
+
+
+def step_residual(sim: Simulation) -> float:
+    """The largest scaled change of the full state over one period (steps the simulation once)."""
+    z0 = get_state(sim.engine, 0)
+    sim.step()
+    z1 = get_state(sim.engine, 0)
+    return float(np.max(np.abs(z1 - z0) / (1.0 + np.abs(z0))))
+
+
+@dataclasses.dataclass(frozen=True)
+class StaticHold:
+    """A settled undelayed run: ``sim`` sits at the equilibrium; ``rho`` its running max of ‖r‖∞."""
+
+    sim: Simulation
+    t: float  # [s] time the equilibrium was reached
+    residual: float
+    rho: float
+    projection_active: bool
+
+
+def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: float = TOL) -> StaticHold:
+    """Run ``scenario`` without delay until settled (at most ``max_time``, default 3 × its duration)."""
+    sc = scenario
+    if sc.noise.velocity > 0.0 or sc.base_motion.enabled:
+        raise NotSettled(f"{sc.name}: not a static hold (velocity noise or base motion keeps it moving): "
+                         "use the periodic method (--method floquet) or turn them off", np.nan, 0.0)
+    sim = live_simulation(sc, robot)
+    limit = 3.0 * sc.duration if max_time is None else float(max_time)
+    chunk = max(1, int(round(CHUNK_S / sim.dt)))
+    residual = np.inf
+    while sim.t < limit:
+        for _ in range(chunk - 1):
+            if sim.step() is None:
+                break
+        if sim.status != "ok":
+            raise NotSettled(f"{sc.name}: the undelayed run diverged at t = {sim.t:.3g} s ({sim.reason}): "
+                             "no equilibrium to linearize about", np.nan, sim.t)
+        moving = np.any(np.abs(sim.last.qd_dot) > 0.0) if sim.last is not None else False
+        residual = step_residual(sim)
+        if moving:
+            raise NotSettled(f"{sc.name}: not a static hold (the reference moves: |q̇d| > 0 at t = {sim.t:.3g} s): "
+                             "use the periodic method (--method floquet)", residual, sim.t)
+        if residual < tol:
+            engine = sim.engine
+            return StaticHold(sim, sim.t, residual, float(engine.controller.rho[0]), projection_active(engine, 0))
+    raise NotSettled(f"{sc.name}: not a static hold: the undelayed run had not settled by t = {sim.t:.3g} s "
+                     f"(largest scaled change of the state over one period {residual:.2g}, expected < {tol:g}): "
+                     "use the periodic method (--method floquet) for a moving reference", residual, sim.t)
