@@ -6,6 +6,8 @@
     l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
     l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N | --scheduler tcp://HOST:PORT] [--out DIR] [--json]
                 [--plan] [--resume]
+    l1arm margin SCENARIO [--set ...] [--method auto|linear|floquet] [--rho R | --rho-range A B N] [--json]
+                 [--out DIR]
     l1arm reproduce [--out DIR]
     l1arm bench [--json] [--quick]
     l1arm dashboard [--robot NAME] [--scenario NAME] [--host HOST] [--port PORT] [--allow-origin ORIGIN ...]
@@ -93,6 +95,10 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--plan", action="store_true", help="print cells, runs and a wall-time estimate; run nothing")
     sw.add_argument("--resume", action="store_true", help="skip the batches already finished in --out")
     sw.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the batches on a Dask distributed cluster")
+
+    from .commands import margin as margin_command
+
+    margin_command.add_parser(sub)
 
     rep = sub.add_parser("reproduce", help="run every Section 4–5 experiment; write figures and report.md")
     rep.add_argument("--out", type=Path, default=Path("reproduce"))
@@ -239,11 +245,18 @@ def cmd_dashboard(args) -> int:
                  allowed_origins=tuple(args.allow_origin), margin_map=args.margin_map)
 
 
+def _margin_run(args) -> int:
+    from .commands import margin
+
+    return margin.run(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         handler = {"run": cmd_run, "compare": cmd_compare, "critical-delay": cmd_critical_delay, "sweep": cmd_sweep,
+                   "margin": _margin_run,
                    "reproduce": cmd_reproduce,
                    "bench": cmd_bench, "dashboard": cmd_dashboard}[args.command]
         return handler(args)

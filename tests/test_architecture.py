@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("robots", "controllers", "app")
 #: lower rank = lower layer; a module imports only modules of its own rank or lower
 RANKS = {"robots": 0, "controllers": 1, "app.errors": 2, "app.config": 3, "app.sim": 4, "app.analysis": 5,
-         "app.outputs": 6, "app.dashboard": 7, "app.cli": 8, "app": 9}
+         "app.outputs": 6, "app.dashboard": 7, "app.commands": 8, "app.cli": 8, "app": 9}
 MAX_LINES = 300
 
 

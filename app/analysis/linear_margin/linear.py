@@ -22,7 +22,7 @@ from .eigenloops import Crossing, crossings, first_crossing, grid
 from .engine_state import break_loop, get_state, read_sent
 from .jacobian import PeriodMap, period_map, reduction
 
-NEWTON_STEPS = 3
+NEWTON_STEPS = 5
 
 
 @dataclasses.dataclass(frozen=True)

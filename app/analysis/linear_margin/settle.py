@@ -20,7 +20,7 @@ from app.sim.simulation import Simulation
 from .engine_state import check_supported, get_state, projection_active
 
 TOL = 1e-9  # largest scaled change of the state over one period at an equilibrium
-CHUNK_S = 0.5  # [s] between checks
+CHUNK_S = 0.25  # [s] between checks
 
 
 class NotSettled(AppError):
