@@ -85,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     cd.add_argument("--resolution", type=_positive_float("--resolution"), default=0.001, help="[s] (default 0.001)")
     cd.add_argument("--max", dest="max_delay", type=_positive_float("--max"), default=0.5, help="[s] upper bracket")
     cd.add_argument("--json", action="store_true")
+    cd.add_argument("--floquet", action="store_true", help="also the Floquet margin of a periodic reference (a minute)")
 
     sw = sub.add_parser("sweep", help="run a grid of scenarios (a sweep spec YAML); batched, in processes")
     sw.add_argument("spec")
@@ -200,6 +201,11 @@ def cmd_critical_delay(args) -> int:
            "omega_c": scenario.controller.omega_c, "horizon": horizon,
            "critical_delay": _finite_or_none(found.critical_delay), "bounded_max": _finite_or_none(found.bounded_max),
            "unbounded_min": _finite_or_none(found.unbounded_min), "runs": found.runs}
+    from .commands.margin import beside_search
+
+    beside = beside_search(scenario, args.floquet)  # the horizon-free value, where the scenario allows it
+    if beside is not None:
+        out[f"{beside[0]}_margin"], out["margin_rho"] = _finite_or_none(beside[1]), beside[2]
     if args.json:
         print(json.dumps(out, allow_nan=False))
         return 0
@@ -211,6 +217,9 @@ def cmd_critical_delay(args) -> int:
     else:
         print(f"{head}: bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
               f"{found.unbounded_min * 1e3:.1f} ms ({found.runs} runs)")
+    if beside is not None:
+        print(f"  {beside[0]} margin (no horizon, at ρ = {beside[2]:.4g}): {beside[1] * 1e3:.1f} ms — the limit the "
+              f"search approaches as the horizon ({horizon:g} s) grows")
     return 0
 
 

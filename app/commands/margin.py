@@ -105,3 +105,23 @@ def run(args) -> int:
     report = margin_command(args.scenario, args.overrides, args.method, args.rho, _rho_range(args.rho_range), args.out)
     print_margin(report, args.json)
     return 0
+
+
+def beside_search(scenario, floquet: bool = False) -> tuple[str, float, float] | None:
+    """(method, margin [s], ρ) to print beside `l1arm critical-delay`'s simulated answer: the linear
+    margin for a static hold (seconds), the Floquet one for a periodic reference when asked (a minute);
+    None where the scenario allows neither (noise, base motion, a moving command, another controller)."""
+    from app.analysis.linear_margin.engine_state import SUPPORTED
+    from app.analysis.linear_margin.margin import pick_method
+    from app.analysis.linear_margin.settle import NotSettled
+
+    if scenario.controller.type not in SUPPORTED or scenario.controller.type == "pd":
+        return None
+    method = pick_method(scenario, "auto")
+    if method == "floquet" and not floquet:
+        return None
+    try:
+        r = compute_margin(scenario, method)
+    except NotSettled:
+        return None
+    return r.method, r.margin, r.rho
