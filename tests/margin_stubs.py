@@ -16,7 +16,7 @@ CHEAP = {"sinusoid": dict(horizon_s=3.0, resolution_s=0.005, high_s=0.4),
 
 def cheap_job(settings: Settings) -> MarginJob:
     """The dashboard's margin job with a 3 s horizon: a few seconds of one core instead of ~20 s per search."""
-    return MarginJob.for_settings(settings, **CHEAP.get(settings.mode, CHEAP["sinusoid"]))
+    return MarginJob.for_settings(settings, **CHEAP.get(settings.mode, CHEAP["sinusoid"]), linear=False)
 
 
 def never_ends(scenario, horizon_s, resolution_s, high_s):

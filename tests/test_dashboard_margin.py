@@ -175,7 +175,7 @@ def test_label_names_the_settings_and_the_task():
     """The label says Γ as 1e5, ωc, the controller, the task (drag: without the drag) and the horizon."""
     job = MarginJob.for_settings(Settings(mode="drag", robot="ur5", noise=0.05, applies_to="total"))
     text = settings_text(job)
-    assert text == ("Γ = 1e5, ωc = 12, l1, drag task without the drag: the wrist held where it attaches, ur5, "
+    assert text == ("Γ = 1e5, ωc = 12, l1, drag task (wrist held), ur5, "
                     "noise 0.05 rad/s, delay on the total part, 20 s horizon")
     assert settings_text(MarginJob.for_settings(Settings(mode="switching", f_cr=0.1, paper_rule=True))).endswith(
         "the scripted switching run, F_cr = 0.1 N, V_cr = 0.05 m/s, the paper's switching rule, 20 s horizon")
@@ -190,7 +190,8 @@ def test_margin_label_through_the_server(dash):
     try:
         uuid = dash.panel.margin_label._impl.uuid
         number = lambda g: lambda m: m.get("uuid") == uuid and any(  # noqa: E731
-            t.startswith("delay margin ≈") and f"(Γ = {g}," in t and "drag task" in t for t in _label_texts_of(m))
+            re.match(r"delay margin ≈? ?[0-9]+ ms", t) and f"(Γ = {g}," in t and "drag task" in t
+            for t in _label_texts_of(m))
         c.until(number("1e5"), timeout=60)
         c.set_gui("log10 Γ", 6.0)
         c.until(lambda m: m.get("uuid") == uuid and any("computing… (Γ = 1e6," in t for t in _label_texts_of(m)),

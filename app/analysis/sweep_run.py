@@ -22,6 +22,7 @@ from app.sim import group_batches, run_batch
 
 from .critical_search import POINTS, bracket_search
 from .summary import finite_or_none, summarize
+from .sweep_margins import MARGIN_METRICS, margin_metrics
 from .sweep_spec import Cell, CriticalDelaySpec, SweepSpec
 
 # cost model of --plan's estimate, measured on the 2-core development machine (README "Sweeps"): one
@@ -73,7 +74,8 @@ def run_unit(index: int, cells: list[tuple[int, dict, Scenario]], metrics: tuple
     for (cell, values, sc), res in zip(cells, results):
         summary = summarize(res)
         row = {"cell": cell, **values}
-        row.update({m: summary[m] for m in metrics if m != "critical_delay"})
+        row.update({m: summary[m] for m in metrics if m != "critical_delay" and m not in MARGIN_METRICS})
+        row.update(margin_metrics(sc, metrics))  # the horizon-free margins (sweep_margins)
         if critical is not None:
             found = {}
             for h in critical.horizons:

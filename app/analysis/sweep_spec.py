@@ -31,7 +31,7 @@ from app.sim.build import load_scenario_robot
 
 #: what a cell can report: summary metrics of its run, and its critical delay (a bracket search)
 METRICS = ("status", "diverged_at", "sim_time", "rms_error", "max_rms_error", "max_abs_u", "max_abs_u_total",
-           "max_abs_prediction_error", "critical_delay")
+           "max_abs_prediction_error", "critical_delay", "linear_margin", "floquet_margin", "continuous_margin")
 DEFAULT_METRICS = ("status", "rms_error", "max_rms_error", "max_abs_u")
 _TOP = ("name", "scenario", "set", "grid", "metrics", "critical_delay")
 _CRITICAL = ("horizon", "horizons", "resolution", "max")

@@ -15,7 +15,7 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.sparse.linalg import eigs
+from scipy.sparse.linalg import LinearOperator, eigs
 
 from .orbit import OrbitMaps
 
@@ -59,8 +59,38 @@ def multipliers(M: np.ndarray, k: int = 6) -> np.ndarray:
     return lam[np.argsort(-np.abs(lam))][:k]
 
 
+def monodromy_operator(maps: OrbitMaps, d: int) -> LinearOperator:
+    """The monodromy as an operator: one vector propagated through the period (no matrix formed)."""
+    P, N, m = maps.A.shape[0], maps.A.shape[1], maps.B.shape[2]
+    G = np.concatenate((np.concatenate((maps.A, maps.B), axis=2), np.concatenate((maps.C, maps.D), axis=2)), axis=1)
+    size = N + d * m
+
+    def matvec(v):
+        v = np.asarray(v).reshape(-1)
+        x = v[:N].astype(complex)
+        ring = v[N:].reshape(d, m)[::-1].astype(complex)  # slot k holds s_{k−d} = the register's block d − k
+        xw = np.empty(N + m, dtype=complex)
+        for k in range(P):
+            slot = k % d
+            xw[:N], xw[N:] = x, ring[slot]
+            y = G[k] @ xw
+            x, ring[slot] = y[:N], y[N:]
+        out = np.empty(size, dtype=complex)
+        out[:N] = x
+        for j in range(1, d + 1):
+            out[N + (j - 1) * m:N + j * m] = ring[(P - j) % d]
+        return out
+
+    return LinearOperator((size, size), matvec=matvec, dtype=complex)
+
+
 def largest(maps: OrbitMaps, d: int) -> complex:
-    return complex(multipliers(monodromy(maps, d), 3)[0])
+    """The largest Floquet multiplier at a delay of d periods (ARPACK on the operator past ~200 states)."""
+    size = maps.A.shape[1] + d * maps.B.shape[2]
+    if d == 0 or size <= 200:
+        return complex(multipliers(monodromy(maps, d), 3)[0])
+    lam = eigs(monodromy_operator(maps, d), k=3, which="LM", return_eigenvectors=False, tol=1e-9)
+    return complex(lam[np.argmax(np.abs(lam))])
 
 
 @dataclasses.dataclass(frozen=True)

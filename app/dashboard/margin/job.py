@@ -48,6 +48,7 @@ class MarginJob:
     horizon_s: float
     resolution_s: float = RESOLUTION_S
     high_s: float = HIGH_S
+    linear: bool = True  # first the horizon-free margin (linearized or Floquet), then the search
 
     def __post_init__(self):
         for name in ("horizon_s", "resolution_s", "high_s"):
@@ -60,15 +61,15 @@ class MarginJob:
 
     @classmethod
     def for_settings(cls, settings: Settings, horizon_s: float | None = None, resolution_s: float = RESOLUTION_S,
-                     high_s: float = HIGH_S) -> "MarginJob":
+                     high_s: float = HIGH_S, linear: bool = True) -> "MarginJob":
         """The job of a panel state (horizon: ``HORIZON_S`` of its task kind unless given)."""
         horizon = HORIZON_S[task_kind(settings.mode)] if horizon_s is None else horizon_s
-        return cls(settings, float(horizon), float(resolution_s), float(high_s))
+        return cls(settings, float(horizon), float(resolution_s), float(high_s), bool(linear))
 
     @property
     def key(self) -> tuple:
         """Equal keys, equal margins: the settings that matter and the search's numbers."""
-        return margin_key(self.settings) + (("search", self.horizon_s, self.resolution_s, self.high_s),)
+        return margin_key(self.settings) + (("search", self.horizon_s, self.resolution_s, self.high_s, self.linear),)
 
     def scenario(self) -> Scenario:
         """The scenario searched: the panel's (``scenario_for``), no delay, ``horizon_s`` long."""

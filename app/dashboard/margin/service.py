@@ -14,6 +14,7 @@ on every change of state and every ``refresh_s`` (the label says how long ago it
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import multiprocessing
@@ -50,6 +51,11 @@ class MarginState:
     runs: int = 0
     reason: str = ""  # why it failed
     finished_at: float = 0.0  # time.monotonic() when the outcome arrived
+    linear_method: str = ""  # "linear" or "floquet" once the horizon-free margin arrived; "" before
+    linear_s: float = math.nan  # [s] the horizon-free margin
+    linear_rho: float = math.nan  # the ρ it holds
+    linear_reason: str = ""  # why there is none (the search still runs)
+    started_at: float = 0.0  # time.monotonic() when the computation started (the label shows progress)
 
     def __post_init__(self):
         if self.status not in STATUSES:
@@ -185,11 +191,12 @@ class MarginService:
         niceness = worker_niceness()
         process = self._ctx.Process(target=work, name="l1arm-margin-worker", daemon=True,
                                     args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s, niceness,
-                                          self._search_fn))
+                                          self._search_fn, job.linear))
         process.start()
         lower_priority(process.pid, niceness)  # before its interpreter imports anything (a second of CPU)
         child.close()
         self._running = _Running(job, process, parent, now)
+        self._show(MarginState("computing", job, started_at=now))
         self.started += 1
         log.info("margin: search %d started (pid %s)", self.started, process.pid)
 
@@ -200,6 +207,16 @@ class MarginService:
                 message = run.conn.recv()
             except (EOFError, OSError):
                 message = ("failed", f"the worker exited with code {run.process.exitcode} before answering")
+            if message[0] in ("linear", "linear-failed"):  # the horizon-free value; the search goes on
+                head = self.state if self.state.job is run.job else MarginState("computing", run.job)
+                if message[0] == "linear":
+                    head = dataclasses.replace(head, linear_method=message[1], linear_s=message[2],
+                                               linear_rho=message[3])
+                else:
+                    head = dataclasses.replace(head, linear_reason=str(message[1]))
+                if self._current is not None and run.job.key == self._current.key:
+                    self._show(head)
+                return
         elif not run.process.is_alive():
             message = ("failed", f"the worker exited with code {run.process.exitcode} before answering")
         else:
@@ -207,13 +224,15 @@ class MarginService:
         self._running = None
         self._dying.append(run.process)
         run.conn.close()
+        lin = {k: getattr(self.state, k) for k in ("linear_method", "linear_s", "linear_rho", "linear_reason",
+                                                   "started_at")} if self.state.job is run.job else {}
         if message[0] == "ok":
-            state = MarginState("done", run.job, message[1], message[2], message[3], finished_at=now)
+            state = MarginState("done", run.job, message[1], message[2], message[3], finished_at=now, **lin)
             self._cache[run.job.key] = state
             while len(self._cache) > CACHE_SIZE:
                 self._cache.popitem(last=False)
         else:
-            state = MarginState("failed", run.job, reason=str(message[1]), finished_at=now)
+            state = MarginState("failed", run.job, reason=str(message[1]), finished_at=now, **lin)
         if self._current is not None and run.job.key == self._current.key:
             self._show(state)
         else:

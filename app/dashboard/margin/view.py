@@ -16,7 +16,7 @@ from .service import MarginState
 from .job import MarginJob
 from ..params import GAINS_BY_TYPE, RANGES, Settings, has_payload, uses
 
-MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task without the drag: the wrist held where it attaches",
+MODE_PHRASES = {"sinusoid": "sinusoid", "drag": "drag task (wrist held)",
                 "switching": "the scripted switching run"}
 
 
@@ -61,31 +61,53 @@ def age_text(seconds: float) -> str:
     return f"{int(seconds // 60)} min ago"
 
 
+def linear_text(state: MarginState) -> str:
+    """The horizon-free margin, number first, with its method: "" until it arrives."""
+    if not state.linear_method:
+        return ""
+    ms = "none (unstable without delay)" if state.linear_s == 0 else (
+        "> 5 s" if math.isinf(state.linear_s) else f"{state.linear_s * 1e3:.0f} ms")
+    if state.linear_method == "floquet":
+        return f"delay margin {ms} (Floquet at ρ = {state.linear_rho:.3g}; valid while ρ does not grow)"
+    return f"delay margin {ms} (linearized at the hold, ρ = {state.linear_rho:.3g})"
+
+
 def margin_text(state: MarginState, now: float) -> str:
-    """The label (markdown) for ``state`` at ``now`` (time.monotonic())."""
+    """The label (markdown) for ``state`` at ``now`` (time.monotonic()): the horizon-free margin first
+    (linearized or Floquet), then the simulated search over its horizon, which runs from rest with the
+    delay on (its transient can raise ρ, so it may land below), then the settings it is for."""
     if state.status == "idle":
         return "delay margin: not computed yet"
     about = settings_text(state.job)
+    head = linear_text(state)
     if state.status == "computing":
-        return f"delay margin: computing… ({about})"
+        elapsed = f"{max(0.0, now - state.started_at):.0f} s" if state.started_at else "starting"
+        if head:
+            return f"{head} · simulated search computing… {elapsed} ({about})"
+        stage = "linearizing" if state.job.linear and not state.linear_reason else "simulated search"
+        return f"delay margin: computing… ({about}; {stage}, {elapsed})"
     if state.status == "failed":
-        return f"margin: failed ({state.reason}) — for {about}"
+        return (f"{head} · " if head else "") + f"margin: failed ({state.reason}) — for {about}"
     age = age_text(now - state.finished_at)
     top_ms = state.job.high_s * 1e3
     if math.isnan(state.bounded_max_s):
-        return f"delay margin: none, unbounded even without delay ({about}; computed {age})"
-    if math.isinf(state.unbounded_min_s):
-        return f"delay margin > {top_ms:.0f} ms: bounded at every delay tried ({about}; computed {age})"
-    return (f"delay margin ≈ {state.bounded_max_s * 1e3:.0f} ms ({about}; computed {age}); "
-            f"a delay in force from the start diverges past it within the horizon (raised mid-run, one can "
-            f"diverge a little below it)")
+        search = "simulated: unbounded even without delay"
+    elif math.isinf(state.unbounded_min_s):
+        search = f"simulated > {top_ms:.0f} ms (bounded at every delay tried)"
+    else:
+        search = f"simulated ≈ {state.bounded_max_s * 1e3:.0f} ms"
+    if head:
+        return f"{head} · {search} over {state.job.horizon_s:g} s from rest ({about}; computed {age})"
+    return f"delay margin {search.removeprefix('simulated ')} ({about}; computed {age})"
 
 
 def margin_marks(state: MarginState) -> tuple[tuple[float, str], ...]:
     """The delay slider's marks [ms]: its ends, and the margin labelled "margin" once known."""
     r = RANGES["delay_ms"]
     marks = [(r.low, f"{r.low:g}"), (r.high, f"{r.high:g}")]
-    if state.status == "done" and math.isfinite(state.bounded_max_s) and math.isfinite(state.unbounded_min_s):
+    if state.linear_method and 0.0 < state.linear_s * 1e3 < r.high:  # the horizon-free margin, once known
+        marks.insert(1, (round(state.linear_s * 1e3), "margin"))
+    elif state.status == "done" and math.isfinite(state.bounded_max_s) and math.isfinite(state.unbounded_min_s):
         marks.insert(1, (round(state.bounded_max_s * 1e3), "margin"))
     return tuple(marks)
 

@@ -4,7 +4,10 @@ It runs in a "spawn" process (a fresh interpreter: nothing of the server's threa
 low priority (``worker_niceness``: the server's niceness + 10), so the live simulation keeps its
 core: the server lowers the child's priority the moment it starts (``lower_priority``), before the
 child's interpreter imports anything, and the child sets the same value again itself. It sends
-one message back: ("ok", bounded_max, unbounded_min, runs) or ("failed", reason). It imports no viser.
+messages back: first, when the job asks for it, the horizon-free margin (``linear_margin``: linearized at a
+static hold, Floquet along a periodic reference) as ("linear", method, margin, ρ) or ("linear-failed", reason),
+within seconds; then the simulated search, the background cross-check, as ("ok", bounded_max, unbounded_min,
+runs) or ("failed", reason). It imports no viser.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import os
 import signal
 
 from app.analysis.experiments import find_critical_delay
+from app.analysis.linear_margin.margin import compute_margin
 
 NICE = 10  # added to the server's niceness (lower priority)
 MAX_NICENESS = 19  # Linux's lowest priority
@@ -41,12 +45,24 @@ def search(scenario, horizon_s: float, resolution_s: float, high_s: float):
     return find_critical_delay(scenario, horizon=horizon_s, resolution=resolution_s, high=high_s)
 
 
+def linear(scenario):
+    """The horizon-free margin: ("linear", method, margin [s], ρ)."""
+    r = compute_margin(scenario, "auto")
+    return ("linear", r.method, float(r.margin), float(r.rho))
+
+
 def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, niceness: int,
-         search_fn=search) -> None:
-    """The child's entry point: search, send the outcome, close. A raised error is sent as a reason."""
+         search_fn=search, with_linear: bool = False) -> None:
+    """The child's entry point: the linear margin (if asked), the search; send each outcome, close.
+    A raised error is sent as a reason."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
+    lower_priority(0, niceness)  # the server did already; the same value again is allowed
+    if with_linear:
+        try:
+            conn.send(linear(scenario))
+        except Exception as exc:  # noqa: BLE001 - shown as "linearized: n/a (...)"; the search goes on
+            conn.send(("linear-failed", first_line(exc)))
     try:
-        lower_priority(0, niceness)  # the server did already; the same value again is allowed
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
         message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
     except Exception as exc:  # noqa: BLE001 - sent to the dashboard, which says "margin: failed (...)"
