@@ -275,14 +275,15 @@ def test_the_map_marker_moves_when_gamma_changes_through_the_server():
     try:
         view = app.margin_map
         assert app.panel.margin_map.visible and "data:image/png;base64," in view.html.content
-        assert view.shown == (5.0, 12.0) and "Γ = 1e5, ωc = 12: 222 ms in this cell" in view.html.content
+        assert view.shown == (5.0, 12.0, "drag") and "222 ms here (Γ = 1e5, ωc = 12)" in view.html.content
+        assert "another task: this map is for sinusoid, the live label for drag" in view.html.content
         before = _ring_left(view.html.content)
         c.set_gui("log10 Γ", 6.0)
-        assert wait_for(lambda: view.shown == (6.0, 12.0), timeout=10)
+        assert wait_for(lambda: view.shown == (6.0, 12.0, "drag"), timeout=10)
         after = _ring_left(view.html.content)
         x0, _, w, _ = view.axes_box
         assert after > before and after == pytest.approx(100 * (x0 + marker_fraction(m, 6.0, 12.0)[0] * w), abs=0.01)
-        assert "Γ = 1e6, ωc = 12: 134 ms in this cell" in view.html.content
+        assert "134 ms here (Γ = 1e6, ωc = 12)" in view.html.content
     finally:
         c.close()
         app.stop()
@@ -336,7 +337,7 @@ def test_a_burst_of_gamma_values_moves_the_marker_fewer_times_and_ends_on_the_la
         for k in range(20):
             view.show(Settings(log10_gamma=3.0 + 0.15 * k))
         last = 3.0 + 0.15 * 19
-        assert wait_for(lambda: view.shown == (last, 12.0), timeout=5)
+        assert wait_for(lambda: view.shown == (last, 12.0, "drag"), timeout=5)
         assert 1 <= gui.html.writes < 20
         x0, _, w, _ = view.axes_box
         assert _ring_left(gui.html.content) == pytest.approx(100 * (x0 + marker_fraction(m, last, 12.0)[0] * w), abs=0.01)

@@ -24,6 +24,8 @@ MIN_INTERVAL_S = 0.25  # [s] between two updates of the map's marker
 FIG_IN = (3.2, 2.6)  # [in] at DPI
 DPI = 100
 MAX_ANNOTATED = 64  # cells: up to this many carry their value [ms]
+CELL_PT = 7.5  # cell text [pt]: ~10 px at the panel's width (5 pt was ~7 px, too small to read)
+RING_PX = 30  # the marker ring's diameter: it circles the cell's number instead of covering it
 
 
 def render_png(m: MarginMap) -> tuple[bytes, tuple[float, float, float, float]]:
@@ -44,7 +46,7 @@ def render_png(m: MarginMap) -> tuple[bytes, tuple[float, float, float, float]]:
             for j, g in enumerate(m.log10_gammas):
                 d = m.delays_s[i, j]
                 if not math.isnan(d):
-                    ax.text(g, w, f"{d * 1e3:.0f}", ha="center", va="center", fontsize=5,
+                    ax.text(g, w, f"{d * 1e3:.0f}", ha="center", va="center", fontsize=CELL_PT,
                             color="black" if d > bright else "white")
     fig.colorbar(mesh, cax=cax).set_label("critical delay [ms]", fontsize=7)
     cax.tick_params(labelsize=6)
@@ -59,22 +61,31 @@ def render_png(m: MarginMap) -> tuple[bytes, tuple[float, float, float, float]]:
     return buf.getvalue(), (box.x0, box.y0, box.width, box.height)
 
 
-def marker_html(m: MarginMap, png_b64: str, axes_box, log10_gamma: float, omega_c: float) -> str:
-    """The map with a ring at (log10 Γ, ωc) and a line saying the cell's delay there."""
+def marker_html(m: MarginMap, png_b64: str, axes_box, log10_gamma: float, omega_c: float, mode: str = "") -> str:
+    """The map with a ring around (log10 Γ, ωc), a line with the cell's delay first, what it was computed on,
+    and why it can differ from the live label (another horizon, and for another task another scenario)."""
     fx, fy = marker_fraction(m, log10_gamma, omega_c)
     x0, y0, w, h = axes_box
     left, top = 100.0 * (x0 + fx * w), 100.0 * (1.0 - (y0 + fy * h))
     d = m.nearest(log10_gamma, omega_c)
     where = f"Γ = {gamma_text(10.0 ** log10_gamma)}, ωc = {omega_c:g}"
     value = "no value" if math.isnan(d) else f"{d * 1e3:.0f} ms"
-    note = f"{where}: {value} in this cell" if m.inside(log10_gamma, omega_c) else \
-        f"{where} is outside the map (ring on its edge; nearest cell {value})"
-    ring = (f'<div style="position:absolute;left:{left:.2f}%;top:{top:.2f}%;width:12px;height:12px;'
-            'margin:-8px 0 0 -8px;border:2px solid #ff3b30;border-radius:50%;box-shadow:0 0 0 1px white"></div>')
+    note = f"{value} here ({where})" if m.inside(log10_gamma, omega_c) else \
+        f"{value} in the nearest cell ({where} is outside the map; ring on its edge)"
+    task = m.caption.split(",")[0]
+    why = (f"simulated search on {task} over the map's horizon; the live label is the horizon-free margin (or a search "
+           "over its own horizon): a longer horizon finds a smaller delay")
+    if mode and task != mode:
+        why = f"another task: this map is for {task}, the live label for {mode}. " + why
+    r = RING_PX
+    ring = (f'<div style="position:absolute;left:{left:.2f}%;top:{top:.2f}%;width:{r}px;height:{r}px;'
+            f'margin:-{r // 2 + 2}px 0 0 -{r // 2 + 2}px;border:2px solid #ff3b30;border-radius:50%;'
+            'box-shadow:0 0 0 1px white"></div>')
     return (f'<div style="position:relative;width:100%"><img src="data:image/png;base64,{png_b64}" '
             f'style="width:100%;display:block" alt="critical delay over Γ and ωc">{ring}</div>'
-            f'<div style="font-size:0.8em;padding:0 0.5em">{html.escape(note)}<br>'
-            f'<span style="opacity:0.7">{html.escape(m.caption)}</span></div>')
+            f'<div style="font-size:0.85em;padding:0 0.5em"><b>{html.escape(note)}</b><br>'
+            f'<span style="opacity:0.7" title="{html.escape(why)}">{html.escape(m.caption)}; '
+            f'{html.escape(why)}</span></div>')
 
 
 class MarginMapView:
@@ -85,7 +96,7 @@ class MarginMapView:
         self.map = margin_map
         self._png_b64 = base64.b64encode(png).decode("ascii")
         self._lock = threading.Lock()
-        self._wanted = (settings.log10_gamma, settings.omega_c)
+        self._wanted = (settings.log10_gamma, settings.omega_c, settings.mode)
         self.shown = self._wanted
         self._last = 0.0  # time.monotonic() of the last update
         self._timer: threading.Timer | None = None
@@ -93,12 +104,12 @@ class MarginMapView:
             self.html = gui.add_html(self._page(*self.shown))
         folder.visible = True
 
-    def _page(self, log10_gamma: float, omega_c: float) -> str:
-        return marker_html(self.map, self._png_b64, self.axes_box, log10_gamma, omega_c)
+    def _page(self, log10_gamma: float, omega_c: float, mode: str = "") -> str:
+        return marker_html(self.map, self._png_b64, self.axes_box, log10_gamma, omega_c, mode)
 
     def show(self, settings: Settings) -> None:
         with self._lock:
-            self._wanted = (settings.log10_gamma, settings.omega_c)
+            self._wanted = (settings.log10_gamma, settings.omega_c, settings.mode)
             if self._wanted == self.shown or self._timer is not None:
                 return  # nothing new, or the pending update will show it
             wait = self._last + MIN_INTERVAL_S - time.monotonic()
