@@ -3,7 +3,9 @@
     l1arm run SCENARIO [--set KEY=VALUE ...] [--json] [--out DIR]
     l1arm compare SCENARIO [--controllers l1,l1-pc,mrac,pd,reference-system] [--set KEY=VALUE ...] [--json]
                   [--out DIR]
-    l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--json]
+    l1arm critical-delay SCENARIO [--set ...] [--horizon S] [--resolution S] [--max S] [--floquet] [--json]
+    l1arm margin SCENARIO [--set ...] [--method auto|linear|floquet] [--rho R | --rho-range A B N] [--json]
+                 [--out DIR]
     l1arm sweep SPEC [--set KEY=VALUE ...] [--workers N | --scheduler tcp://HOST:PORT [--wait-for-workers S]]
                 [--out DIR] [--json] [--plan] [--resume]
     l1arm reproduce [--out DIR]
@@ -30,7 +32,7 @@ import threading
 from .errors import AppError, UsageError
 
 #: the commands wing's modules (``app.commands.NAME``, imported by ``build_parser``), in ``l1arm --help``'s order
-COMMANDS = ("run", "compare", "critical_delay", "sweep", "reproduce", "bench", "dashboard")
+COMMANDS = ("run", "compare", "critical_delay", "margin", "sweep", "reproduce", "bench", "dashboard")
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
 EXIT_TERMINATED = 128 + signal.SIGTERM

@@ -12,7 +12,7 @@ import pytest
 
 from app.dashboard.inbox import Inbox
 from app.dashboard.loop import MAX_LAG_S, TICK_S, SimulationLoop
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 from app.dashboard.rtf import RTF_WARN
 
 

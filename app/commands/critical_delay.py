@@ -64,6 +64,7 @@ def register(sub) -> None:
     cd.add_argument("--max", dest="max_delay", type=positive_float("--max"), default=DEFAULT_HIGH_S,
                     help=f"[s] upper bracket (default {DEFAULT_HIGH_S:g})")
     cd.add_argument("--json", action="store_true")
+    cd.add_argument("--floquet", action="store_true", help="also the Floquet margin of a periodic reference (a minute)")
     cd.set_defaults(handler=main)
 
 
@@ -71,6 +72,11 @@ def main(args) -> int:
     report = critical_delay_command(args.scenario, args.overrides,
                                     search_args(args.horizon, args.resolution, args.max_delay))
     out = report.as_json()
+    from .margin import beside_search
+
+    beside = beside_search(report.scenario, args.floquet)  # the horizon-free value, where the scenario allows it
+    if beside is not None:
+        out[f"{beside[0]}_margin"], out["margin_rho"] = finite_or_none(beside[1]), beside[2]
     if args.json:
         print(json.dumps(out, allow_nan=False))
         return 0
@@ -83,4 +89,7 @@ def main(args) -> int:
     else:
         print(f"{head}: bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
               f"{found.unbounded_min * 1e3:.1f} ms ({found.runs} runs)")
+    if beside is not None:
+        print(f"  {beside[0]} margin (no horizon, at ρ = {beside[2]:.4g}): {beside[1] * 1e3:.1f} ms — the limit the "
+              f"search approaches as the horizon ({report.horizon:g} s) grows")
     return 0

@@ -18,7 +18,7 @@ import time
 
 from .app import DashboardApp
 from .probe_client import ProbeClient, free_port
-from .params import Settings
+from .settings import Settings
 
 PHASES = ("alone", "ghost on (pd)", "slider flood (60/s)")
 
