@@ -114,9 +114,10 @@ def test_a_widget_flood_is_coalesced_and_never_blocks_the_loop():
             loop.inbox.put(key, v)
         last[key] = values[-1]
 
-    omegas = [10.0 + (k % 20) * 0.5 for k in range(20_000)]
-    omegas[-1] = 13.5
-    threads = [threading.Thread(target=flood, args=("omega_c", omegas)),
+    base = loop.settings.controller
+    omegas = [base.with_(omega_c=10.0 + (k % 20) * 0.5) for k in range(20_000)]
+    omegas[-1] = base.with_(omega_c=13.5)
+    threads = [threading.Thread(target=flood, args=("controller", omegas)),
                threading.Thread(target=flood, args=("speed", [1.0] * 20_000))]
     for th in threads:
         th.start()
@@ -131,7 +132,7 @@ def test_a_widget_flood_is_coalesced_and_never_blocks_the_loop():
     clock.advance(TICK_S)
     loop.tick()
     assert max(held) <= 2  # one slot per control, never a queue
-    assert loop.settings.omega_c == last["omega_c"] == 13.5
+    assert loop.settings.controller == last["controller"] and loop.settings.controller.omega_c == 13.5
     assert loop.sim.status == "ok" and not loop.halted_reason and loop.errors == 0
 
 

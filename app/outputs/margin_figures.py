@@ -16,12 +16,12 @@ import numpy as np
 from app.analysis.linear_margin.eigenloops import frequency_response, grid
 
 from .atomic import output_path
-from .figures import _save
+from .figures import save_figure
 
 
 def save(fig, out_dir: Path, stem: str, suffix: str) -> Path:
     path = output_path(out_dir, stem, suffix)
-    _save(fig, path)
+    save_figure(fig, path)
     return path
 
 

@@ -15,6 +15,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigs
 
+from app.errors import AppError
+
 from .jacobian import PeriodMap
 
 DENSE_MAX = 300  # states up to which the full spectrum is computed (dense eigenvalues are slow past that)
@@ -47,7 +49,7 @@ def spectral_radius(pm: PeriodMap, d: int) -> float:
     """max |z| over the loop's roots at a delay of d periods (dense eigenvalues; up to DENSE_MAX states)."""
     M = register_matrix(pm, d)
     if M.shape[0] > DENSE_MAX:
-        raise ValueError(f"spectral radius: {M.shape[0]} states, above {DENSE_MAX}: use roots_near")
+        raise AppError(f"spectral radius: expected at most {DENSE_MAX} states (use roots_near), got {M.shape[0]}")
     return float(np.max(np.abs(np.linalg.eigvals(M.toarray()))))
 
 
