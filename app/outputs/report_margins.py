@@ -18,6 +18,8 @@ import math
 from pathlib import Path
 
 
+import numpy as np
+
 from app.analysis.critical_search import bracket_search, with_delay
 from app.analysis.linear_margin.margin import compute_margin
 from app.config import load_scenario
@@ -105,6 +107,47 @@ def ratchet_figure(out_dir: Path, delay_s: float, duration: float = 60.0) -> tup
     return path, rho[0] if rho else math.nan, rho[-1] if rho else math.nan
 
 
+PAYLOADS = (0.25, 1.25, 2.5)  # [kg] three models of the paper arm
+
+
+def paper_gap_reading(payloads=PAYLOADS) -> list[str]:
+    """The reference system's max RMS error on the sinusoid against the shoulder's inverse-dynamics torque
+    along the reference (RMS and peak), over models that differ in the payload; the paper's 0.0589 read
+    through the fitted rad per N m."""
+    from app.analysis.summary import summarize
+    from app.sim import run_scenario
+    from app.sim.build import load_scenario_robot
+    from robots import RigidBodyDynamics
+
+    from .paper_numbers import PAPER
+
+    rows, ratios, peaks, torques = [], [], [], {}
+    for m in payloads:
+        sc = load_scenario("sinusoid", ["controller.type=reference-system", f"robot.payload={m}"])
+        res = run_scenario(sc)
+        err = summarize(res)["max_rms_error"]
+        dt = sc.sim.dt
+        v = np.gradient(res.qd, dt, axis=0)
+        tau = RigidBodyDynamics(load_scenario_robot(sc, {})).inverse_dynamics(res.qd, v, np.gradient(v, dt, axis=0))
+        rms, peak = float(np.sqrt(np.mean(tau[:, 0] ** 2))), float(np.max(np.abs(tau[:, 0])))
+        ratios.append(err / rms)
+        torques[m] = rms
+        peaks.append(peak / rms)
+        rows.append(f"| {m:g} | {err:.4f} | {rms:.2f} | {peak:.2f} | {err / rms:.4f} |")
+    k = float(np.mean(ratios))
+    need = PAPER.sinusoid_rms_rad / k
+    return ["", "### The paper gap through the reference system", "",
+            "| payload [kg] | reference system max RMS [rad] | shoulder ID torque RMS [N m] | peak [N m] | "
+            "rad per N m (RMS) |", "|---|---|---|---|---|", *rows, "",
+            f"The reference system's error (the Γ → ∞ floor of L1 with these A_m, Λ, C(s)) scales with the shoulder's "
+            f"inverse-dynamics torque along the reference: {min(ratios):.4f}–{max(ratios):.4f} rad per N m of RMS "
+            f"torque over these models. Read through it, the paper's {PAPER.sinusoid_rms_rad:g} rad implies an arm "
+            f"needing about {need:.1f} N m RMS at the shoulder ({need * float(np.mean(peaks)):.1f} N m peak), against "
+            f"{torques.get(1.25, math.nan):.1f} N m RMS for this one (the paper's payload, 1.25 kg): by this reading "
+            "the paper's arm needed less shoulder torque on this reference than the model built from its Section "
+            "3.8 numbers."]
+
+
 def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZONS, search: bool = True,
                    sinusoid: bool = True, ratchet_delay_s: float = 0.212) -> str:
     out = ["## Delay margin: simulated search against linearization", "",
@@ -126,6 +169,7 @@ def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZON
             "is explosive — and a short horizon ends before it, overstating the margin. Near-critical runs ratchet "
             "ρ during their first tens of seconds, so a long search lands *below* the Floquet margin at the "
             "undelayed orbit's ρ: the margin is one at a given ρ, valid while ρ does not grow."]
+    out += paper_gap_reading()
     return "\n".join(out) + "\n"
 
 
