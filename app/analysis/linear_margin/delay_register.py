@@ -60,6 +60,28 @@ def roots_near(pm: PeriodMap, d: int, z0: complex, k: int = 4) -> np.ndarray:
     return eigs(M.astype(complex), k=k, sigma=z0, return_eigenvectors=False)
 
 
+def root_newton(pm: PeriodMap, d: int, z0: complex, tol: float = 1e-13, steps: int = 40) -> complex | None:
+    """The root of det(I − z^{−d} L(z)) nearest z0 by Newton's method (L from A's eigen-decomposition:
+    each step costs a few m × m determinants, whatever d is); None if it does not converge."""
+    lam, V = np.linalg.eig(pm.A)
+    CV, VB = pm.C @ V, np.linalg.solve(V, pm.B)
+    eye = np.eye(pm.D.shape[0])
+
+    def f(z):
+        L = (CV / (z - lam)) @ VB + pm.D
+        return np.linalg.det(eye - z ** (-d) * L)
+
+    z = complex(z0)
+    for _ in range(steps):
+        h = 1e-7 * abs(z)
+        fz = f(z)
+        dz = fz / ((f(z + h) - f(z - h)) / (2 * h))
+        z -= dz
+        if abs(dz) < tol * abs(z):
+            return z
+    return None
+
+
 def growth_rate(z: complex, dt: float) -> float:
     """[1/s] of a root z of the sampled loop: ln|z| / dt."""
     return math.log(abs(z)) / dt

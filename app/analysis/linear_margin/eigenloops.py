@@ -46,22 +46,21 @@ def frequency_response(A, B, C, D, points: np.ndarray) -> np.ndarray:
 
 def _crossings_on(omegas: np.ndarray, L: np.ndarray, to_delay) -> list[Crossing]:
     """Gain crossings between grid points (each eigen-loop tracked by nearest eigenvalue), refined linearly."""
+    lam_all, vec_all = np.linalg.eig(L)  # (P, m), (P, m, m): one batched call
     found = []
-    lam_prev, vec_prev = None, None
-    for i, Li in enumerate(L):
-        lam, vec = np.linalg.eig(Li)
-        if lam_prev is not None:
-            order = [int(np.argmin(np.abs(lam - lp))) for lp in lam_prev]
-            lam, vec = lam[order], vec[:, order]
-            for j in range(lam.size):
-                a, b = abs(lam_prev[j]) - 1.0, abs(lam[j]) - 1.0
-                if a == 0.0 or a * b < 0.0:
-                    s = a / (a - b) if a != b else 0.0
-                    w = omegas[i - 1] + s * (omegas[i] - omegas[i - 1])
-                    ph = np.angle(lam_prev[j]) + s * np.angle(lam[j] / lam_prev[j])
-                    ph = math.fmod(ph, 2.0 * math.pi) % (2.0 * math.pi)
-                    found.append(Crossing(to_delay(ph, w), float(w), float(ph), vec[:, j].copy()))
-        lam_prev, vec_prev = lam, vec
+    lam_prev = lam_all[0]
+    for i in range(1, len(omegas)):
+        lam, vec = lam_all[i], vec_all[i]
+        order = np.argmin(np.abs(lam[None, :] - lam_prev[:, None]), axis=1)
+        lam, vec = lam[order], vec[:, order]
+        a, b = np.abs(lam_prev) - 1.0, np.abs(lam) - 1.0
+        for j in np.flatnonzero((a == 0.0) | (a * b < 0.0)):
+            s = a[j] / (a[j] - b[j]) if a[j] != b[j] else 0.0
+            w = omegas[i - 1] + s * (omegas[i] - omegas[i - 1])
+            ph = np.angle(lam_prev[j]) + s * np.angle(lam[j] / lam_prev[j])
+            ph = math.fmod(ph, 2.0 * math.pi) % (2.0 * math.pi)
+            found.append(Crossing(to_delay(ph, w), float(w), float(ph), vec[:, j].copy()))
+        lam_prev = lam
     return found
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from app.errors import AppError
 
-from .delay_register import DENSE_MAX, growth_rate, roots_near, spectral_radius
+from .delay_register import DENSE_MAX, growth_rate, root_newton, roots_near, spectral_radius
 from .eigenloops import Crossing, crossings, first_crossing, grid
 from .engine_state import break_loop, get_state, read_sent
 from .jacobian import PeriodMap, period_map, reduction
@@ -48,14 +48,22 @@ def sampled_margin(pm: PeriodMap, growth_at=(1.05, 1.25)) -> LoopMargin:
     d_star = first.delay / dt
     z0 = complex(np.exp(1j * first.omega * dt))
 
+    def root(d: int) -> complex:
+        """The root that crossed: Newton from the crossing point (shift-invert where Newton fails)."""
+        z = root_newton(pm, d, z0)
+        if z is None:
+            near = roots_near(pm, d, z0)
+            z = near[np.argmax(np.abs(near))]
+        return z
+
     def radius(d: int) -> float:
         if pm.A.shape[0] + d * pm.B.shape[1] <= DENSE_MAX:
             return spectral_radius(pm, d)
-        return float(np.max(np.abs(roots_near(pm, d, z0))))
+        return abs(root(d))
 
     lo, hi = math.floor(d_star), math.floor(d_star) + 1
     r_lo, r_hi = radius(lo), radius(hi)
-    how = "dense" if pm.A.shape[0] + hi * pm.B.shape[1] <= DENSE_MAX else "roots near the crossing"
+    how = "all roots" if pm.A.shape[0] + hi * pm.B.shape[1] <= DENSE_MAX else "the crossing root, by Newton"
     checked = f"spectral radius {r_lo:.6f} at {lo} periods, {r_hi:.6f} at {hi} ({how})"
     margin = first.delay
     if not (r_lo < 1.0 <= r_hi):  # the crossing does not bracket: bisection on d by the roots
@@ -72,8 +80,7 @@ def sampled_margin(pm: PeriodMap, growth_at=(1.05, 1.25)) -> LoopMargin:
     rates = []
     for f in growth_at:
         d = max(1, int(round(margin * f / dt)))
-        z = roots_near(pm, d, z0, k=4)
-        zmax = z[np.argmax(np.abs(z))]
+        zmax = root(d)
         rates.append((d * dt, growth_rate(zmax, dt), float(abs(np.angle(zmax)) / dt)))
     return LoopMargin(margin, first, rad0, checked, tuple(rates))
 

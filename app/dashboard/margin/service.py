@@ -193,7 +193,8 @@ class MarginService:
                                     args=(child, scenario, job.horizon_s, job.resolution_s, job.high_s, niceness,
                                           self._search_fn, job.linear))
         process.start()
-        lower_priority(process.pid, niceness)  # before its interpreter imports anything (a second of CPU)
+        if not job.linear:  # the linearization (a second of CPU) runs at the server's priority, then the worker
+            lower_priority(process.pid, niceness)  # lowers its own; else before its interpreter imports anything
         child.close()
         self._running = _Running(job, process, parent, now)
         self._show(MarginState("computing", job, started_at=now))

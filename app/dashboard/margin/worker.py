@@ -56,12 +56,12 @@ def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, n
     """The child's entry point: the linear margin (if asked), the search; send each outcome, close.
     A raised error is sent as a reason."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
-    lower_priority(0, niceness)  # the server did already; the same value again is allowed
-    if with_linear:
+    if with_linear:  # at the server's priority: it takes about a second of CPU and is what the label leads with
         try:
             conn.send(linear(scenario))
         except Exception as exc:  # noqa: BLE001 - shown as "linearized: n/a (...)"; the search goes on
             conn.send(("linear-failed", first_line(exc)))
+    lower_priority(0, niceness)  # the search at low priority (the server lowered it already when not linear)
     try:
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
         message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
