@@ -86,7 +86,7 @@ def sinusoid_table(omegas, gammas, horizons, search: bool) -> list[str]:
     return lines
 
 
-def ratchet_figure(out_dir: Path, delay_s: float, duration: float = 60.0) -> tuple[Path, float, float]:
+def ratchet_figure(out_dir: Path, delay_s: float, duration: float = 60.0) -> tuple[Path, float, float, str]:
     """ρ(t) of the sinusoid run at ``delay_s`` (from rest, delay on from the start): the running max ratchets."""
     from .figures import _save, plt
 
@@ -101,10 +101,12 @@ def ratchet_figure(out_dir: Path, delay_s: float, duration: float = 60.0) -> tup
     ax.set_xlabel("t [s]"), ax.set_ylabel("ρ = running max ‖r‖∞ [rad/s]")
     ax.set_title(f"sinusoid, delay {delay_s * 1e3:.0f} ms from the start: ρ ratchets "
                  f"({'diverged' if sim.status != 'ok' else 'bounded'} by {sim.t:.0f} s)", fontsize=9)
-    ax.grid(alpha=0.3)
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
     path = out_dir / "margin_rho_ratchet.png"
     _save(fig, path)
-    return path, rho[0] if rho else math.nan, rho[-1] if rho else math.nan
+    end = f"diverged at {sim.t:.1f} s" if sim.status != "ok" else f"bounded to {duration:g} s"
+    return path, rho[0] if rho else math.nan, rho[-1] if rho else math.nan, end
 
 
 PAYLOADS = (0.25, 1.25, 2.5)  # [kg] three models of the paper arm
@@ -160,10 +162,10 @@ def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZON
     if sinusoid:
         out += ["", "### Sinusoid (dt = 1 ms; Floquet at the undelayed orbit's ρ)", ""]
         out += sinusoid_table(omegas, gammas, horizons, search)
-    path, rho0, rho1 = ratchet_figure(out_dir, ratchet_delay_s)
+    path, rho0, rho1, end = ratchet_figure(out_dir, ratchet_delay_s)
     out += ["", f"![ρ ratchet]({path.name})", "",
             f"**The ρ ratchet.** A run with the delay on from t = 0 starts with ρ = {rho0:.3g} and ends at "
-            f"{rho1:.3g} ({ratchet_delay_s * 1e3:.0f} ms, 60 s). Past the margin the oscillation grows until ‖r‖∞ "
+            f"{rho1:.3g} ({ratchet_delay_s * 1e3:.0f} ms: {end}). Past the margin the oscillation grows until ‖r‖∞ "
             "passes ρ; the running max then rises, which raises the adaptation's effective gain Γp(ρ² + 1) and "
             "lowers the margin (the margin falls with ρ: `l1arm margin sinusoid --rho-range`), so the divergence "
             "is explosive — and a short horizon ends before it, overstating the margin. Near-critical runs ratchet "
