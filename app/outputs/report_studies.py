@@ -38,7 +38,9 @@ def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[
         l1, mrac = by[(g, "l1")], by[(g, "mrac")]
         rows.append(Row(f"delay margin, Γ = {g:.0e}", "critical delay over 30 s, L1 / MRAC [ms]",
                         f"{_ms(l1['critical_delay'])} / {_ms(mrac['critical_delay'])}", "—",
-                        f"max RMS error L1 {fmt(l1['max_rms_error'])}, MRAC {fmt(mrac['max_rms_error'])} rad"))
+                        f"max RMS error L1 {fmt(l1['max_rms_error'])}, MRAC {fmt(mrac['max_rms_error'])} rad; "
+                        f"Floquet margin (1 ms, the orbit's ρ) L1 {_ms(l1.get('floquet_margin'))}, "
+                        f"MRAC {_ms(mrac.get('floquet_margin'))} ms"))
     l1_margin = [by[(g, "l1")]["critical_delay"] for g in gammas]
     gone = next((g for g in gammas if by[(g, "mrac")]["critical_delay"] is None), None)
     larger = [g for g in gammas if (by[(g, "mrac")]["critical_delay"] or 0.0) > (by[(g, "l1")]["critical_delay"] or 0.0)]
