@@ -16,7 +16,7 @@ import os
 import signal
 
 from app.analysis.experiments import find_critical_delay
-from app.analysis.linear_margin.margin import compute_margin
+from app.analysis.linear_margin.margin import compute_margin, pick_method
 
 NICE = 10  # added to the server's niceness (lower priority)
 MAX_NICENESS = 19  # Linux's lowest priority
@@ -56,7 +56,9 @@ def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, n
     """The child's entry point: the linear margin (if asked), the search; send each outcome, close.
     A raised error is sent as a reason."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
-    if with_linear:  # at the server's priority: it takes about a second of CPU and is what the label leads with
+    if with_linear:  # a static hold's linearization (a second of CPU, what the label leads with) at the server's
+        if pick_method(scenario, "auto") == "floquet":  # priority; a Floquet margin (a minute or more) at low priority
+            lower_priority(0, niceness)
         try:
             conn.send(linear(scenario))
         except Exception as exc:  # noqa: BLE001 - shown as "linearized: n/a (...)"; the search goes on
