@@ -84,7 +84,8 @@ def margin_text(state: MarginState, now: float) -> str:
         elapsed = f"{max(0.0, now - state.started_at):.0f} s" if state.started_at else "starting"
         if head:
             return f"{head} · simulated search computing… {elapsed} ({about})"
-        stage = "linearizing" if state.job.linear and not state.linear_reason else "simulated search"
+        stage = ("simulated search" if not state.job.linear or state.linear_reason else
+                 "Floquet multipliers" if state.job.settings.mode == "sinusoid" else "linearizing")
         return f"delay margin: computing… ({about}; {stage}, {elapsed})"
     if state.status == "failed":
         return (f"{head} · " if head else "") + f"margin: failed ({state.reason}) — for {about}"
