@@ -99,7 +99,8 @@ def margin_text(state: MarginState, now: float) -> str:
         search = f"simulated ≈ {state.bounded_max_s * 1e3:.0f} ms"
     if head:
         return f"{head} · {search} over {state.job.horizon_s:g} s from rest ({about}; computed {age})"
-    return f"delay margin {search.removeprefix('simulated ')} ({about}; computed {age})"
+    why = f"; no horizon-free margin: {state.linear_reason[:90]}" if state.linear_reason else ""
+    return f"delay margin {search.removeprefix('simulated ')} ({about}; computed {age}{why})"
 
 
 def margin_marks(state: MarginState) -> tuple[tuple[float, str], ...]:
