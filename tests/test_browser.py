@@ -165,13 +165,10 @@ def test_page_shows_the_delay_margin_at_1440x900(browser_page):
     label), wholly in view once scrolled to, and the delay slider carries a "margin" mark."""
     app, page = browser_page
     assert wait_for(lambda: app.margin.state.status == "done", timeout=60)
-    state = app.margin.state  # the linearized margin first, then the simulated search (issue 19 item 3)
-    shown = f"delay margin {state.linear_s * 1e3:.0f} ms (linearized at the hold"
-    label = page.get_by_text(re.compile(r"^delay margin [0-9]+ ms")).first
+    shown = f"delay margin ≈ {app.margin.state.bounded_max_s * 1e3:.0f} ms (Γ = 1e5, ωc = 12, l1, drag task"
+    label = page.get_by_text(re.compile(r"^delay margin ≈ [0-9]+ ms")).first
     label.wait_for(timeout=15000)
     assert label.inner_text().startswith(shown)
-    assert f"simulated ≈ {state.bounded_max_s * 1e3:.0f} ms" in label.inner_text()
-    assert "(Γ = 1e5, ωc = 12, l1, drag task" in label.inner_text()
     label.scroll_into_view_if_needed()
     box = label.bounding_box()
     assert box["y"] >= 0 and box["y"] + box["height"] <= 900 and box["x"] + box["width"] <= 1440, box
