@@ -52,16 +52,17 @@ def _margin(name, sets, method):
 
 
 def static_table(omegas, gammas, horizons, search: bool) -> list[str]:
-    head = "| case | linear, 1 ms [ms] | linear, 0.25 ms [ms] | continuous [ms] | " + " | ".join(
-        f"search {h:g} s [ms]" for h in horizons) + " |"
-    lines = [head, "|" + "---|" * (4 + len(horizons))]
+    head = "| case | ρ, 1 ms / 0.25 ms | linear, 1 ms [ms] | linear, 0.25 ms [ms] | continuous, 1 ms run's ρ [ms] | " + \
+        " | ".join(f"search {h:g} s [ms]" for h in horizons) + " |"
+    lines = [head, "|" + "---|" * (5 + len(horizons))]
     for label, sets in _cases(omegas, gammas):
         coarse = _margin("step", ["sim.dt=0.001", "duration=4", *sets], "linear")
         fine = _margin("step", ["duration=4", *sets], "linear")
         if isinstance(coarse, str):
-            lines.append(f"| {label} | {coarse} | | | " + " | ".join("" for _ in horizons) + " |")
+            lines.append(f"| {label} | | {coarse} | | | " + " | ".join("" for _ in horizons) + " |")
             continue
-        cells = [_ms(coarse.margin), _ms(fine.margin) if not isinstance(fine, str) else fine,
+        rho_fine = "" if isinstance(fine, str) else f" / {fine.rho:.3g}"
+        cells = [f"{coarse.rho:.3g}{rho_fine}", _ms(coarse.margin), _ms(fine.margin) if not isinstance(fine, str) else fine,
                  _ms(coarse.continuous_margin)]
         sc = load_scenario("step", ["sim.dt=0.001", *sets])
         for h in horizons:
@@ -156,7 +157,8 @@ def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZON
            "The simulated search (`l1arm critical-delay`) runs each delay from rest for a finite horizon; the "
            "horizon-free margin (`l1arm margin`) linearizes the sampled loop (plant sub-steps, sampled controller, "
            "u ramp, delay line) at a static hold, or takes the Floquet multipliers of its monodromy along the "
-           "sinusoid's orbit, with ρ (the running max of ‖r‖∞) held. Every number states its dt.", "",
+           "sinusoid's orbit, with ρ (the running max of ‖r‖∞) held. Every number states its dt. ρ is each "
+           "undelayed run's own (its transient sets it, and that differs with dt at small Γ).", "",
            "### Static hold (step target, α = 1; search at dt = 1 ms, resolution 1 ms)", ""]
     out += static_table(omegas, gammas, horizons, search)
     if sinusoid:
