@@ -52,8 +52,8 @@ def _margin(name, sets, method):
 
 
 def static_table(omegas, gammas, horizons, search: bool) -> list[str]:
-    head = "| case | ρ, 1 ms / 0.25 ms | linear, 1 ms [ms] | linear, 0.25 ms [ms] | continuous, 1 ms run's ρ [ms] | " + \
-        " | ".join(f"search {h:g} s [ms]" for h in horizons) + " |"
+    names = ["case", "ρ, 1 ms / 0.25 ms", "linear, 1 ms [ms]", "linear, 0.25 ms [ms]", "continuous, 1 ms run's ρ [ms]"]
+    head = "| " + " | ".join(names + [f"search {h:g} s [ms]" for h in horizons]) + " |"
     lines = [head, "|" + "---|" * (5 + len(horizons))]
     for label, sets in _cases(omegas, gammas):
         coarse = _margin("step", ["sim.dt=0.001", "duration=4", *sets], "linear")
