@@ -16,7 +16,7 @@ import os
 import signal
 
 from app.analysis.experiments import DelaySearchArgs, find_critical_delay
-from app.analysis.linear_margin.margin import compute_margin
+from app.analysis.linear_margin.margin import compute_margin, pick_method
 from app.analysis.parent_guard import die_with_parent
 
 NICE = 10  # added to the server's niceness (lower priority)
@@ -60,12 +60,14 @@ def work(conn, scenario, horizon_s: float, resolution_s: float, high_s: float, n
     if parent_pid is not None:
         die_with_parent(parent_pid)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the server stops us
-    lower_priority(0, niceness)  # the server did already; the same value again is allowed
-    if with_linear:
+    if with_linear:  # a static hold's linearization (a second of CPU, what the label leads with) at the server's
+        if pick_method(scenario, "auto") == "floquet":  # priority; a Floquet margin (a minute or more) at low priority
+            lower_priority(0, niceness)
         try:
             conn.send(linear(scenario))
         except Exception as exc:  # noqa: BLE001 - shown as "linearized: n/a (...)"; the search goes on
             conn.send(("linear-failed", first_line(exc)))
+    lower_priority(0, niceness)  # the search at low priority (the server lowered it already when not linear)
     try:
         found = search_fn(scenario, horizon_s, resolution_s, high_s)
         message = ("ok", float(found.bounded_max), float(found.unbounded_min), int(found.runs))
