@@ -165,7 +165,11 @@ def register(sub) -> None:
 def main(args) -> int:
     from app.dashboard.bench import dashboard_bench, format_dashboard  # viser only for the bench's last section
 
+    from .bench_margin import format_margin, margin_bench
+
     result = run_bench(quick=args.quick)
+    result["margin"] = margin_bench(quick=args.quick)  # issue 19's timings: linear, Floquet, a 6 × 6 linear map
     result["dashboard"] = dashboard_bench(seconds=2.0 if args.quick else 10.0)  # the live run's real-time factor
-    print(json.dumps(result) if args.json else format_bench(result) + "\n" + format_dashboard(result["dashboard"]))
+    print(json.dumps(result) if args.json else "\n".join([format_bench(result), format_margin(result["margin"]),
+                                                           format_dashboard(result["dashboard"])]))
     return 0

@@ -7,7 +7,7 @@ delay at several horizons; the ρ ratchet (why short horizons overstate and long
 Floquet margin) with a figure; the sampling's share from the ``margin-vs-dt`` study's rows.
 
 ``margin_section(out_dir, ...)`` returns the markdown and writes its figure into ``out_dir``.
-``python -m app.outputs.report_margins OUT [--quick]`` writes OUT/margins.md alone (the whole
+``python -m app.commands.reproduce_margins OUT [--quick]`` writes OUT/margins.md alone (the whole
 report's regeneration is long: see the module's README note).
 """
 
@@ -26,7 +26,7 @@ from app.config import load_scenario
 from app.errors import AppError
 from app.sim.simulation import Simulation
 
-from .atomic import check_out_dir, write_text_atomic
+from app.outputs.atomic import check_out_dir, write_text_atomic
 
 HORIZONS = (30.0, 60.0, 120.0)
 OMEGAS = (8.0, 12.0, 20.0)
@@ -178,7 +178,7 @@ def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZON
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m app.outputs.report_margins", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m app.commands.reproduce_margins", description=__doc__.splitlines()[0])
     p.add_argument("out", type=Path)
     p.add_argument("--quick", action="store_true", help="ωc = 12, Γ = 1e5 and the reference system; horizons 10, 30 s")
     args = p.parse_args(argv)
