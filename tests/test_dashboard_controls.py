@@ -215,7 +215,7 @@ def test_speed_and_slider_floods_through_the_server_lose_nothing(dash):
             k += 1
             c.pump(1.0 / 60.0)
         c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 13.5}})
-        assert wait_for(lambda: dash.loop.settings.omega_c == 13.5, timeout=10)
+        assert wait_for(lambda: dash.loop.settings.controller.omega_c == 13.5, timeout=10)
         assert dash.loop.sim.t > t0 and dash.loop.ticks > ticks0 and dash.loop.errors == 0
         assert not dash.loop.halted_reason and "measured ×" in dash.loop.status_text()
     finally:

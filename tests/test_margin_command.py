@@ -12,7 +12,7 @@ from app.config import load_scenario
 from app.dashboard.margin.job import MarginJob
 from app.dashboard.margin.service import MarginState
 from app.dashboard.margin.view import margin_marks, margin_text
-from app.dashboard.params import Settings
+from app.dashboard.settings import Settings
 
 FIELDS = {"scenario", "method", "margin", "continuous_margin", "crossover_frequency", "rho", "mode", "margin_by_rho",
           "wall_time"}

@@ -9,10 +9,10 @@ import pytest
 from app.analysis.sweep_spec import load_spec, study_names
 from app.cli import main
 
-EXPECTED = {"margin-vs-gamma": 22, "margin-map": 36, "noise-monte-carlo": 48, "paper-gap": 12}
+EXPECTED = {"margin-vs-gamma": 22, "margin-map": 36, "margin-vs-dt": 40, "noise-monte-carlo": 48, "paper-gap": 12}
 
 
-def test_the_registry_holds_the_four_studies():
+def test_the_registry_holds_the_built_in_studies():
     """The studies are exactly those the docs name."""
     assert study_names() == sorted(EXPECTED)
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from app.analysis.critical_search import bracket_search, with_delay
+from app.analysis.delay_search_args import DelaySearchArgs
 from app.analysis.linear_margin.margin import compute_margin
 from app.config import load_scenario
 from app.errors import AppError
@@ -66,7 +67,7 @@ def static_table(omegas, gammas, horizons, search: bool) -> list[str]:
                  _ms(coarse.continuous_margin)]
         sc = load_scenario("step", ["sim.dt=0.001", *sets])
         for h in horizons:
-            cells.append(_ms(bracket_search(sc, h, 0.001, 0.5).found.bounded_max) if search else "not run")
+            cells.append(_ms(bracket_search(sc, DelaySearchArgs(h, 0.001, 0.5)).found.bounded_max) if search else "not run")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines
 
@@ -82,7 +83,7 @@ def sinusoid_table(omegas, gammas, horizons, search: bool) -> list[str]:
         cells = [f"{r.rho:.3g}", _ms(r.margin)]
         sc = load_scenario("sinusoid", sets)
         for h in horizons:
-            cells.append(_ms(bracket_search(sc, h, 0.001, 0.5).found.bounded_max) if search else "not run")
+            cells.append(_ms(bracket_search(sc, DelaySearchArgs(h, 0.001, 0.5)).found.bounded_max) if search else "not run")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines
 
