@@ -104,6 +104,7 @@ class FilteredDerivative:
 
     def update(self, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        derivative = self._lp.bandwidth * (x - self._lp.output)
-        self._lp.update(x)
+        lp = self._lp
+        derivative = lp.bandwidth * (x - lp._y)  # the low-pass's state, read (its arrays are replaced, never written)
+        lp._y = lp._y + lp._alpha * (x - lp._y)
         return derivative

@@ -85,7 +85,7 @@ class BatchPlant:
         self._armature0 = np.array(robot.model.armature, dtype=float)
         self._friction_pin = robot.to_pin(robot.friction)
         self._gravity = np.tile(g, (self.batch_size, 1))  # [m/s²] apparent gravity g − a_base per run
-        self._tau_ext = np.zeros((self.batch_size, nv))  # [N m] Pinocchio order
+        self._tau_ext_public = np.zeros((self.batch_size, nv))  # [N m]
         self._has_ext = False
         self._plan_key = None
         self._shape = (self.batch_size, nv)
@@ -234,9 +234,9 @@ class BatchPlant:
 
     def set_external_torque(self, tau_public) -> None:
         """External joint torque [N m] per run ((nv,) or (B, nv), e.g. Jᵀ F), held until changed."""
-        self._tau_ext = self._to_pin_rows(tau_public, "external torque")
-        self._tau_ext_public = self.robot.to_public(self._tau_ext)  # added to the feed-forward before reordering
-        self._has_ext = bool(np.any(self._tau_ext))
+        tau = self._public_rows(tau_public, "external torque")
+        self._tau_ext_public = tau.copy()  # public order: added to the feed-forward before it is reordered
+        self._has_ext = bool(tau.any())
 
     # -- dynamics ------------------------------------------------------------------------------
     def _schedule(self, dt: float, substeps: int, rows) -> tuple:

@@ -37,8 +37,8 @@ class Kinematics:
         q_pin = self.robot.to_pin(q)
         J = pin.computeFrameJacobian(self._model, self._data, q_pin, self._frame,
                                      pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        pin.updateFramePlacement(self._model, self._data, self._frame)
-        return self._data.oMf[self._frame].translation.copy(), self.robot.matrix_to_public(J[:3, :])
+        placement = pin.updateFramePlacement(self._model, self._data, self._frame)  # (not data.oMf[i]: slow to index)
+        return placement.translation.copy(), self.robot.matrix_to_public(J[:3, :])
 
     def joint_torque_from_force(self, q: np.ndarray, F_world: np.ndarray) -> np.ndarray:
         """τ = J(q)ᵀ F [N m] for a force F_world [N] applied at the end-effector frame origin."""
