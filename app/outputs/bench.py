@@ -9,18 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 import platform
-import time
-
-import numpy as np
-import pinocchio as pin
 
 from app.analysis.summary import summarize
 from app.config import for_robot, load_scenario
 from app.sim import run_scenario
-from controllers import ControllerConfig, L1Batch
-from robots import Plant, load_robot
 
 from .bench_batch import batched_bench, format_batched
+from .bench_components import components_bench, format_components
 from .bench_controllers import controllers_bench, format_controllers
 from .bench_sweep import format_sweep, sweep_bench
 from .paper_numbers import PAPER
@@ -84,35 +79,6 @@ def accuracy(name: str, duration: float | None = None) -> dict:
                       for (scenario, key), value in PAPER_METRICS.items() if scenario == name}}
 
 
-def _component_times() -> dict:
-    n = 20000
-    aba_by_robot = {}
-    for name in ("paper-arm", "ur5", "panda"):
-        rb = load_robot(name)
-        m, d = rb.model, rb.model.createData()
-        q, z = pin.neutral(m), np.zeros(m.nv)
-        t0 = time.perf_counter()
-        for _ in range(n):
-            pin.aba(m, d, q, z, z)
-        aba_by_robot[name] = 1e6 * (time.perf_counter() - t0) / n
-    robot = load_robot("paper-arm")
-    tau = np.zeros(3)
-    ctrl = L1Batch([ControllerConfig()], 3, 0.001)
-    r = np.array([[0.1, -0.2, 0.05]])
-    t0 = time.perf_counter()
-    for _ in range(n):
-        ctrl.step(r)
-    c = (time.perf_counter() - t0) / n
-    plant = Plant(robot, [0.3, 0.4, 0.5])
-    plant.set_servo(5.0, 5.0)
-    t0 = time.perf_counter()
-    for _ in range(n // 2):
-        plant.step(0.001, tau, tau, substeps=2)
-    p = (time.perf_counter() - t0) / (n // 2)
-    return {"pin_aba_us": aba_by_robot["paper-arm"], "pin_aba_us_by_robot": aba_by_robot,
-            "l1_controller_step_us": c * 1e6, "plant_period_2_substeps_us": p * 1e6}
-
-
 def run_bench(quick: bool = False) -> dict:
     dur = 2.0 if quick else None
     speed = [_speed(n, None, dur) for n in ("step", "sinusoid", "delay", "base-motion", "velocity-noise")]
@@ -122,7 +88,7 @@ def run_bench(quick: bool = False) -> dict:
     if not quick:
         acc.append(accuracy("switching"))
     return {"machine": {"python": platform.python_version(), "processor": platform.machine()},
-            "speed": speed, "components": _component_times(), "accuracy": acc, "batched": batched_bench(quick),
+            "speed": speed, "components": components_bench(quick), "accuracy": acc, "batched": batched_bench(quick),
             "controllers": controllers_bench(quick), "sweep": sweep_bench(quick),
             "accuracy_target": ACCURACY_TARGET}
 
@@ -134,10 +100,7 @@ def format_bench(b: dict) -> str:
         lines.append(f"  {s['scenario']:16s} {s['robot']:10s} {s['sim_time']:6.1f} {s['wall_time']:7.3f} "
                      f"{s['real_time_factor']:11.1f} {s['us_per_step']:8.1f}"
                      + ("" if s["status"] == "ok" else f"  {s['status'].upper()}: {s['reason']}"))
-    c = b["components"]
-    lines.append("components: pin.aba " + ", ".join(f"{k} {v:.2f} us" for k, v in c["pin_aba_us_by_robot"].items())
-                 + f"; L1 step {c['l1_controller_step_us']:.1f} us; plant period (2 sub-steps, paper arm) "
-                 f"{c['plant_period_2_substeps_us']:.1f} us; the rest of a period is the simulation's Python")
+    lines.append(format_components(b["components"]))
     for a in b["accuracy"]:
         lines.append(f"accuracy {a['scenario']}: dt {a['dt'] * 1e3:g} ms x {a['substeps']} sub-steps against "
                      f"{a['quarter_dt'] * 1e3:g} ms (target {b['accuracy_target'] * 100:g} %): "
