@@ -242,19 +242,16 @@ class BatchPlant:
     def _schedule(self, dt: float, substeps: int, rows) -> tuple:
         """What a step of (dt, substeps) over ``rows`` needs that changes only with them, the servo
         or the base motion: h, the ramp's (k + ½) per sub-step, the ABA solver (kept across steps)."""
-        key = (dt, substeps)
-        if self._armature_h != dt / substeps:
-            h = dt / substeps
-            self._armature = self._armature0 + h * self._D  # (B, nv) Pinocchio order
-            self._armature_h = h
-            self._classes = None
+        h = dt / substeps
+        if self._armature_h != h:
+            self._armature, self._armature_h, self._classes = self._armature0 + h * self._D, h, None  # (B, nv)
         if rows is not None:
             classes = self._aba.partition(self._armature[rows], self._gravity[rows])
-            return (dt / substeps, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
-        if self._classes is None or self._plan_key != key:  # kept until the servo, h or a base acceleration changes
+            return (h, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
+        if self._classes is None or self._plan_key != (dt, substeps):  # kept until the servo, h or a base acceleration changes
             self._classes = self._aba.partition(self._armature, self._gravity)
-            self._plan = (dt / substeps, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(self._classes, self.batch_size))
-            self._plan_key = key
+            self._plan = (h, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(self._classes, self.batch_size))
+            self._plan_key = (dt, substeps)
         return self._plan
 
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
@@ -276,11 +273,8 @@ class BatchPlant:
         ff = self._public_rows(tau_ff, "tau_ff")
         if self._has_ext:
             ff = ff + self._tau_ext_public
-        if tau_ff_rate is None:
-            taus = np.broadcast_to(ff, (substeps, *ff.shape))
-        else:
-            taus = ff + ramp * (self._public_rows(tau_ff_rate, "tau_ff_rate") * h)
-        taus = self.robot.to_pin(taus)
+        taus = self.robot.to_pin(np.broadcast_to(ff, (substeps, *ff.shape)) if tau_ff_rate is None
+                                 else ff + ramp * (self._public_rows(tau_ff_rate, "tau_ff_rate") * h))
         q, v, K, D = self._q, self._v, self._K, self._D
         if rows is not None:
             q, v, K, D, taus = q[rows], v[rows], K[rows], D[rows], taus[:, rows]
@@ -302,6 +296,5 @@ class BatchPlant:
             self._elapsed += dt
         else:
             self._q[rows], self._v[rows], self._a[rows] = q, v, a
-            self._t += self._elapsed
-            self._elapsed = 0.0
-            self._t[rows] += dt
+            self._t += self._elapsed  # bring every run's time up to date, then advance these
+            self._elapsed, self._t[rows] = 0.0, self._t[rows] + dt
