@@ -159,11 +159,11 @@ class BatchSimulation:
         """Freeze the active runs whose state diverged at the start of this period: a non-finite
         state, or |q − qd|∞ past the bound (widened for a while by a live reference jump:
         ``DivergenceMonitor``; without one the rule is exactly the scenario's bound)."""
-        err = _max(np.abs(e), axis=1)
+        abs_e = np.abs(e)
         v_sum = _sum(v, axis=None)
-        if _max(err, axis=None) <= self._bound_min and v_sum - v_sum == 0.0:  # every run within, v finite
+        if _max(abs_e, axis=None) <= self._bound_min and v_sum - v_sum == 0.0:  # every run within, v finite
             return
-        v_sum = v.sum(axis=1)
+        err, v_sum = abs_e.max(axis=1), v.sum(axis=1)
         ok = (err + 0.0 * v_sum) <= self.bound  # a non-finite v makes the sum NaN, which fails
         if ok.all():
             return
