@@ -109,7 +109,8 @@ def format_bench(b: dict) -> str:
             lines.append(f"    {k:22s} {r['default']:.6g} vs {r['quarter_step']:.6g}: "
                          f"{r['relative_difference'] * 100:.3f} %{'' if r['within_target'] else '  <-- over'}")
         for k, p in a["paper"].items():
-            lines.append(f"    {k:22s} {p['ours']:.6g} (paper {p['paper']:g})")
+            ours = "none (not settled in the run)" if p["ours"] is None else f"{p['ours']:.6g}"  # a --quick run may end first
+            lines.append(f"    {k:22s} {ours} (paper {p['paper']:g})")
     lines.append(format_batched(b["batched"]))
     lines.append(format_controllers(b["controllers"]))
     lines.append(format_sweep(b["sweep"]))
