@@ -75,7 +75,6 @@ class L1Batch:
         self._A = np.zeros((self.B, 5, 5))
         self._b = np.zeros((self.B, 5))
         self._w = np.zeros((self.B, 5))
-        self._b3, self._w3 = self._b[..., None], self._w[..., None]  # views, (B, 5, 1)
         self._rho_built = np.full(self.B, np.nan)  # ρ each run's (A, b, w) was built for
         self._folded_built = True
         for k, c in enumerate(configs):
@@ -161,18 +160,18 @@ class L1Batch:
         if bool(free[0]) if self.B == 1 else bool(free.all()):  # every run free (indexing is faster for one)
             self._build(free, rho, folded)
             new = np.matmul(self._A, x)
-            new += self._b3 * r[:, None]
+            new += self._b[..., None] * r[:, None]
             if not folded:
-                new += self._w3 * u_pred[:, None]
+                new += self._w[..., None] * u_pred[:, None]
             self.x = new
         else:
             x = x.copy()  # a new state: u and u̇ stay views of the old one
             if free.any():
                 self._build(free, rho, folded)
                 new = np.matmul(self._A, x)
-                new += self._b3 * r[:, None]
+                new += self._b[..., None] * r[:, None]
                 if not folded:
-                    new += self._w3 * u_pred[:, None]
+                    new += self._w[..., None] * u_pred[:, None]
                 x[free] = new[free]
             projected = ~free if active is None else active & ~free
             if projected.any():

@@ -267,6 +267,26 @@ def test_returned_arrays_are_the_callers(kind):
     np.testing.assert_array_equal(out_b[1], kept[1])
 
 
+@pytest.mark.parametrize("kind", CONTROLLER_TYPES)
+def test_a_deep_copy_steps_exactly_as_the_original_when_rho_grows(kind):
+    """A deep copy (what Simulation.fork makes for the ghost, the history and the margin's linearization)
+    steps bit for bit as the original afterwards, also when a larger ‖r‖∞ raises ρ and the closed form is
+    rebuilt: no cached view of the original's arrays survives the copy."""
+    import copy
+
+    a = _controller(kind)
+    for seed in range(3):
+        _step(a, _inputs(seed))
+    b = copy.deepcopy(a)
+    for seed in range(3, 8):
+        inputs = _inputs(seed)
+        inputs["r"] = inputs["r"] * (1.0 + seed)  # ‖r‖∞ grows: ρ (the running max) changes each step
+        out_a, out_b = _step(a, inputs), _step(b, inputs)
+        np.testing.assert_array_equal(out_a[0], out_b[0])
+        np.testing.assert_array_equal(out_a[1], out_b[1])
+        np.testing.assert_array_equal(a.eta_hat(), b.eta_hat())
+
+
 def test_make_batch_controller_builds_every_type_as_the_protocol():
     """Every type builds a BatchController of that kind with the flags it needs and a servo gain per
     run; a model-based type without a model source, and another name, are refused, naming what is allowed."""

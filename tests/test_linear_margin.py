@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from app.analysis.critical_search import bracket_search
+from app.analysis.delay_search_args import DelaySearchArgs
 from app.analysis.linear_margin.delay_register import register_matrix
 from app.analysis.linear_margin.engine_state import get_states, read_sent, set_rho
 from app.analysis.linear_margin.floquet import monodromy
@@ -58,8 +59,8 @@ def test_linear_margin_lies_below_the_search_and_a_longer_horizon_comes_closer(s
     """The simulated critical delay approaches the linear margin from above as the horizon grows."""
     scenario, _, _, _, pm, _ = step_hold
     linear = sampled_margin(pm, ()).margin
-    short = bracket_search(scenario, horizon=4.0, resolution=0.002, high=0.3).found.bounded_max
-    long = bracket_search(scenario, horizon=8.0, resolution=0.002, high=0.3).found.bounded_max
+    short = bracket_search(scenario, DelaySearchArgs(4.0, 0.002, 0.3)).found.bounded_max
+    long = bracket_search(scenario, DelaySearchArgs(8.0, 0.002, 0.3)).found.bounded_max
     assert linear < long < short
 
 

@@ -1,4 +1,4 @@
-"""The plain-Python reference of the paper's sinusoid (app/outputs/bench_plain_python.py, bench only)
+"""The plain-Python reference of the paper's sinusoid (app/commands/bench_plain_python.py, bench only)
 as an oracle: its closed-form arm dynamics are Pinocchio's, and the project's run converges to it."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from app.analysis.summary import summarize
 from app.config import load_scenario
-from app.outputs.bench_plain_python import PaperArmDynamics, plain_python_sinusoid
+from app.commands.bench_plain_python import PaperArmDynamics, plain_python_sinusoid
 from app.sim import run_scenario
 from robots import load_robot
 
