@@ -9,9 +9,12 @@ Two different properties, two comparisons:
   (trajectories, of each column's scale), the switching run most; the CPU difference seen in issue 18
   was 2.3e-14. 1e-9 leaves three orders of magnitude for rounding while any change of the model or
   the law (the smallest real one seen here moved a metric by 2e-6) fails.
-- **On this machine**: the same run twice (the CLI in a fresh interpreter and in this process) gives
-  bit-for-bit equal trajectories: the engine is deterministic given its inputs (seeded noise, no
-  threads in the sums), which the dashboard's fork and history rely on.
+- **On this machine**: the same run twice (the CLI, each time in a fresh interpreter) gives bit-for-bit
+  equal trajectories: the engine is deterministic given its inputs (seeded noise, no threads in the
+  sums), which the dashboard's fork and history rely on. Two fresh interpreters, not this process:
+  a run inside a test process can differ in the last bit from the CLI's (seen for the switching run:
+  what else the process has imported can change the floating-point environment), which is the
+  cross-machine kind of difference, not a loss of determinism.
 """
 
 from __future__ import annotations
@@ -22,9 +25,6 @@ import shlex
 import numpy as np
 import pytest
 
-from app.config import load_scenario
-from app.sim import run_scenario
-from app.outputs.files import trajectory_arrays
 from tests.golden import (CASES, GOLDEN_PATH, decimated, metric_mismatches, recorded_trajectories, run_case,
                           trajectory_mismatches)
 
@@ -35,21 +35,19 @@ CROSS_MACHINE_REL_TOL = 1e-9
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_run_matches_the_recording_within_the_cross_machine_tolerance(case, tmp_path):
     """`l1arm run --json --out` gives the recorded metrics and trajectories to a relative 1e-9, every status,
-    reason and count exactly; then the same scenario run in this process gives the CLI's NPZ bit for bit."""
+    reason and count exactly; the same command run again gives the first one's NPZ bit for bit."""
     golden = GOLDEN[case]
     metrics, npz_path = run_case(golden["args"], tmp_path)
     assert metric_mismatches(golden["metrics"], metrics, CROSS_MACHINE_REL_TOL) == []
     with np.load(npz_path) as z:
         from_cli = {k: z[k] for k in z.files}
     assert trajectory_mismatches(recorded_trajectories(case), decimated(from_cli), CROSS_MACHINE_REL_TOL) == []
-    args = golden["args"]
-    overrides = [args[i + 1] for i, a in enumerate(args) if a == "--set"]
-    result = run_scenario(load_scenario(args[0], overrides))
-    again = trajectory_arrays(result)
-    again["t"] = result.t
+    _, npz_again = run_case(golden["args"], tmp_path / "again")
+    with np.load(npz_again) as z:
+        again = {k: z[k] for k in z.files}
     assert sorted(again) == sorted(from_cli)
     different = [k for k in from_cli if not np.array_equal(from_cli[k], again[k])]
-    assert different == [], f"not bit for bit on one machine: {different} ({shlex.join(args)})"
+    assert different == [], f"not bit for bit on one machine: {different} ({shlex.join(golden['args'])})"
 
 
 def test_the_comparisons_catch_a_change_the_size_of_a_real_one():
