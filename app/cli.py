@@ -52,10 +52,14 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{prog}: {message}" if prog else message)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; when ``argv`` names a command, only that command's module is imported (a run does
+    not load what reproduce or bench need: start-up stays short, and a run's process holds only its own)."""
     p = _Parser(prog="l1arm", description="Robust adaptive (L1) control of manipulators (Nguyen & Dankowicz 2014)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name in COMMANDS:
+    asked = next((a for a in argv or [] if not a.startswith("-")), None)
+    chosen = [m for m in COMMANDS if m.replace("_", "-") == asked] or COMMANDS
+    for name in chosen:
         importlib.import_module(f"app.commands.{name}").register(sub)
     return p
 
@@ -64,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()  # signal handlers live there only
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = build_parser(argv).parse_args(argv)
         return args.handler(args)
     except AppError as exc:
         print(f"l1arm: error: {exc}".splitlines()[0], file=sys.stderr)

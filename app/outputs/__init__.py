@@ -1,1 +1,2 @@
-"""The outputs wing: trajectory files, every matplotlib figure, the report, the bench, the paper's numbers."""
+"""The outputs wing: files, figures and tables only (trajectory files, every matplotlib figure, a sweep's folder,
+compare's files, the report's rows and text, the paper's numbers); the commands that make them are app/commands/."""
