@@ -1,4 +1,5 @@
 import functools
+import os
 
 import pytest
 
@@ -13,6 +14,20 @@ def cached_robot(name):
 @pytest.fixture(params=robot_names())
 def catalog_robot(request):
     return cached_robot(request.param)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def margin_workers_at_the_tests_priority():
+    """The dashboards' margin workers run at the test process's own priority. At its niceness + 10 a
+    worker gets a few percent of a core on a busy machine, and these tests wait for its answer: what they
+    check is the answer and the label. The priority rule itself is checked with the real function
+    (tests/test_dashboard_margin.py::test_a_burst_of_changes_starts_one_search)."""
+    from unittest import mock
+
+    from app.dashboard.margin import service
+
+    with mock.patch.object(service, "worker_niceness", lambda: os.getpriority(os.PRIO_PROCESS, 0)):
+        yield
 
 
 @pytest.fixture

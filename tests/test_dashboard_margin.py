@@ -129,9 +129,12 @@ def test_a_setting_change_cancels_the_running_search_and_no_stale_value_is_shown
         1 for s, _ in rec.shown if s.status == "done")
 
 
-def test_a_burst_of_changes_starts_one_search():
+def test_a_burst_of_changes_starts_one_search(monkeypatch):
     """Ten Γ values in a row within the debounce start one search (for the last), not ten, in a process at the
-    server's niceness + 10 from the moment it exists."""
+    server's niceness + 10 from the moment it exists (the real rule: conftest runs the tests' workers un-niced)."""
+    from app.dashboard.margin import service as service_module, worker
+
+    monkeypatch.setattr(service_module, "worker_niceness", worker.worker_niceness)
     service, rec = _service(search_fn=margin_stubs.never_ends, debounce_s=0.5)
     try:
         for k in range(10):
@@ -233,7 +236,8 @@ def test_a_bad_margin_map_folder_is_a_one_line_error(folder, expected, tmp_path,
         folder = tmp_path / folder
     assert cli_main(["dashboard", "--margin-map", str(folder), "--port", str(free_port())]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith(f"l1arm: error: --margin-map '{folder}") and expected in err
+    # the path is named (cut at 80 characters by app.errors.quoted: a long temporary folder shows its start)
+    assert err.count("\n") == 1 and err.startswith(f"l1arm: error: --margin-map '{str(folder)[:60]}") and expected in err
 
 
 def test_the_map_is_the_sweeps_grid():

@@ -207,7 +207,8 @@ class MarginService:
         if run.conn.poll():
             try:
                 message = run.conn.recv()
-            except (EOFError, OSError):
+            except (EOFError, OSError):  # the pipe closed first: its exit code follows within moments
+                run.process.join(JOIN_S)
                 message = ("failed", f"the worker exited with code {run.process.exitcode} before answering")
             if message[0] in ("linear", "linear-failed"):  # the horizon-free value; the search goes on
                 head = self.state if self.state.job is run.job else MarginState("computing", run.job)
