@@ -13,5 +13,5 @@ def headless(**settings) -> SimulationLoop:
 def run(loop: SimulationLoop, seconds: float) -> None:
     """Step ``seconds`` of simulated time, sampling the plots as the loop does."""
     for _ in range(int(round(seconds / loop.sim.dt / 10))):
-        loop._guarded_steps(10)
+        loop.guarded_steps(10)
         loop.sample_plots()

@@ -50,7 +50,7 @@ def _switches_in_slow_drag(loop: SimulationLoop) -> int:
     p0, n0 = sim.wrist_position().copy(), len(sim.supervisor.log)
     for k in range(1500):  # 15 s at 1 cm/s
         sim.task.set_wrist(p0 + np.array([0.0, 0.01 * k * 0.01, 0.0]))
-        loop._guarded_steps(10)
+        loop.guarded_steps(10)
     return len(sim.supervisor.log) - n0
 
 
@@ -93,7 +93,7 @@ def test_reset_while_paused_stays_paused_and_after_a_halt_runs():
     loop.inbox.command("reset")
     loop.apply_pending()
     assert loop.sim.t == 0.0 and loop.paused
-    loop._halt("diverged at t = 1.000 s: test")
+    loop.halt("diverged at t = 1.000 s: test")
     loop.inbox.command("reset")
     loop.apply_pending()
     assert loop.sim.t == 0.0 and not loop.paused and not loop.halted_reason
@@ -116,6 +116,6 @@ def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
     for _ in range(200):
         if loop.halted_reason:
             break
-        loop._guarded_steps(500)
+        loop.guarded_steps(500)
     row = loop.status_lines()[2]
     assert row.startswith("⚠ HALTED: diverged at t = ") and "rad exceeds" not in row and len(row) < 60, row

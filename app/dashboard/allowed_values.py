@@ -60,6 +60,17 @@ class RefusedValue(AppError):
         super().__init__(f"{name}: expected {expected}, got {quoted(value)}")
 
 
+def clamp_number(name: str, value, expected: str = "a finite number") -> float:
+    """``value`` as a finite float; anything else is refused."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise RefusedValue(name, value, expected) from None
+    if not math.isfinite(x):
+        raise RefusedValue(name, value, expected)
+    return x
+
+
 def clamp(name: str, value) -> float:
     """The value inside its range; a non-number or non-finite value is refused."""
     r = RANGES[name]
@@ -67,8 +78,7 @@ def clamp(name: str, value) -> float:
         x = float(value)
     except (TypeError, ValueError):
         raise RefusedValue(name, value, f"a number in [{r.low:g}, {r.high:g}]") from None
-    if not math.isfinite(x):
-        raise RefusedValue(name, value, f"a finite number in [{r.low:g}, {r.high:g}]")
+    x = clamp_number(name, x, f"a finite number in [{r.low:g}, {r.high:g}]")
     return min(max(x, r.low), r.high)
 
 

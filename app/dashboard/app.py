@@ -56,13 +56,16 @@ class _View:
         if moved:
             app.scene.frame(app.server.get_clients().values())
 
-    def draw(self, snap) -> None:
-        self.app.scene.draw(snap, time.perf_counter())
+    def draw(self, snap, trail=None) -> None:
+        self.app.scene.draw(snap, time.perf_counter(), trail)
 
-    def plot(self, buf, settings, window_s) -> None:
+    def plot(self, buf, settings, window_s, end=None) -> None:
         ghost = self._ghost_on
-        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost)), settings.f_cr, settings.v_cr, ghost,
-                              window_s)
+        self.app.plots.update(buf.window(window_s, points_for(buf.n, ghost), end), settings.f_cr, settings.v_cr,
+                              ghost, window_s)
+
+    def history(self, rewind, paused) -> None:
+        self.app.panel.history_shown(rewind.offset_s, rewind.history.span_s, paused)
 
     def ghost_applied(self, ghost) -> None:
         self._ghost_on = ghost.settings.on
@@ -189,8 +192,10 @@ class DashboardApp:
             _download(event.client, f"l1arm-{s.mode}-{s.robot}.yaml", text)
 
         panel.download.on_click(lambda event: inbox.command(f"download:{event.client.client_id}"))
+        panel.branch.on_click(lambda _: inbox.command("branch"))
         for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),
-                                       ("Step one period", "arrowright", "step")):
+                                       ("Step one period (paused in the history: forward)", "arrowright", "step"),
+                                       ("Back through the history", "arrowleft", "back")):
             handle = self.server.gui.add_command(label, hotkey=hotkey)
             handle.on_trigger(lambda _, c=command: inbox.command(c))
 

@@ -65,19 +65,30 @@ class Ghost:
         self.frozen_reason = ""
         self.q_pin: np.ndarray | None = None
         self.errors = 0
+        self.original_from: float | None = None  # [s] the ghost is the original run of a branch made here
+        self._replay: list = []  # the original's inputs still to apply: (period, function of the run)
 
     @property
     def running(self) -> bool:
         return self.sim is not None and not self.frozen_reason
 
     def tasks(self, main: Simulation) -> list:
-        """The tasks a wrist drag or the attach box acts on: the main run's, then the ghost's."""
-        return [main.task] + ([self.sim.task] if self.running else [])
+        """The tasks a wrist drag or the attach box acts on: the main run's, then the ghost's (not
+        while it replays the original run's own inputs)."""
+        return [main.task] + ([self.sim.task] if self.running and not self._replay else [])
+
+    def start_original(self, sim: Simulation, inputs: list, settings: GhostSettings, t_branch: float) -> None:
+        """After a branch: the ghost is the original run from the branch point (``sim``, at that
+        period), replaying the original's inputs (``inputs``: (period, function)) at their periods,
+        so that it goes on bit for bit as the original did; it follows no live change."""
+        self.settings, self.sim, self.frozen_reason = settings, sim, ""
+        self._replay, self.original_from = list(inputs), t_branch
+        self._keep_pose()
 
     # -- life cycle -------------------------------------------------------------------------
     def rebuild(self, main: Settings, robot) -> None:
         """With the main run's rebuild: a fresh run of the same settings with the ghost's controller."""
-        self.frozen_reason = ""
+        self.frozen_reason, self._replay, self.original_from = "", [], None
         self.sim = build_simulation(self.settings.controller_of(main), robot) if self.settings.on else None
         self._keep_pose()
 
@@ -92,7 +103,7 @@ class Ghost:
         """New ghost settings ("on", "controller"; validated by ``GhostSettings``): off drops the ghost; on (or a change
         while frozen) forks the main run; a change while running swaps its controller live."""
         old, new = self.settings, self.settings.with_(**changes)
-        self.settings = new
+        self.settings, self._replay, self.original_from = new, [], None
         if not new.on:
             self.sim, self.frozen_reason, self.q_pin = None, "", None
             return
@@ -106,7 +117,7 @@ class Ghost:
 
     def follow(self, s: Settings, changed: set[str], old: Settings) -> None:
         """The main run's live disturbance and task changes, applied to the ghost alike."""
-        if self.running:
+        if self.running and self.original_from is None:  # the original of a branch keeps its own
             apply_disturbances(self.sim, s, changed, old)
 
     # -- stepping ---------------------------------------------------------------------------
@@ -115,10 +126,12 @@ class Ghost:
         sim = self.sim
         if not self.running or sim.k >= main_sim.k:
             return ""
-        if sim.delay_seconds != main_sim.delay_seconds:
+        if sim.delay_seconds != main_sim.delay_seconds and self.original_from is None:
             sim.set_delay(main_sim.delay_seconds)
         try:
             while sim.k < main_sim.k:
+                while self._replay and self._replay[0][0] <= sim.k:
+                    self._replay.pop(0)[1](sim)
                 sim.step()
                 if sim.status == "diverged":
                     return self._freeze(f"diverged at t = {sim.diverged_at:.3f} s: {sim.reason}")
@@ -145,13 +158,15 @@ class Ghost:
     def note(self, main_sim: Simulation) -> str:
         """One line for the ghost's folder: how it tracks against the main run, or why it froze."""
         s = self.settings
+        name = s.controller.controller_type if self.original_from is None else \
+            f"the original run (branched at t = {self.original_from:.3f} s)"
         if self.sim is None:
             return "Off. Ticked, a second controller runs beside this one on the same task and disturbances."
         if self.frozen_reason:
-            return (f"⚠ **Ghost frozen** ({s.controller.controller_type}): {self.frozen_reason}. The main run goes on; "
+            return (f"⚠ **Ghost frozen** ({name}): {self.frozen_reason}. The main run goes on; "
                     "change the ghost's type or gains, or Reset, to restart it.")
         ghost, main = self.sim.last, main_sim.last
         if ghost is None or main is None:
-            return f"Ghost *{s.controller.controller_type}* runs in lockstep with the main run."
+            return f"Ghost *{name}* runs in lockstep with the main run."
         e_ghost, e_main = float(np.max(np.abs(ghost.q - ghost.qd))), float(np.max(np.abs(main.q - main.qd)))
-        return f"Ghost *{s.controller.controller_type}*: |q − qd|∞ = {e_ghost:.3g} rad (main {e_main:.3g} rad)."
+        return f"Ghost *{name}*: |q − qd|∞ = {e_ghost:.3g} rad (main {e_main:.3g} rad)."

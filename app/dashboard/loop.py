@@ -5,6 +5,10 @@ the simulation so that simulated time follows wall time × speed, and publishes:
 ~30 Hz, the plots at ~5 Hz, the status at ~4 Hz. The real-time factor shown is the one measured
 over the last second. A divergence or an exception halts the run, keeps the last good state on
 screen and says why until Reset or a new task; the server keeps serving.
+
+Every input the loop applies to the main run goes through ``_act``, which logs it in the history
+(``rewind.py``, ``history.py``): paused, one can step back through the last 30 s and branch from
+any instant shown, bit for bit the state the run had there.
 """
 
 from __future__ import annotations
@@ -24,7 +28,10 @@ from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
 from .settings import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
-from .rtf import RTF_WARN, RealTimeMeter
+from .rewind import Rewind
+from .run_commands import run_command
+from .views import NullView
+from .rtf import Pace
 from .status import status_lines
 
 log = logging.getLogger("l1arm.dashboard")
@@ -33,24 +40,7 @@ SCENE_HZ = 30.0
 PLOT_HZ = 5.0
 STATUS_HZ = 4.0
 TICK_S = 1.0 / 120.0  # [s] the loop's period
-MAX_LAG_S = 2.0  # behind the wall clock by more than this (× speed): drop the lost time and say so
 DELAY_RATE = 0.5  # [s of delay per simulated s] a delay slider's change is ramped in at this rate
-
-
-class NullView:
-    """The views the loop publishes to (the dashboard's scene and panel implement these)."""
-
-    def robot_changed(self, sim, settings) -> None: ...
-    def draw(self, snap: Snapshot) -> None: ...
-    def plot(self, buf: PlotBuffer, settings: Settings, window_s: float) -> None: ...
-    def status(self, lines: list[str], paused: bool) -> None: ...
-    def notify(self, title: str, body: str, error: bool = False, client_id=None) -> None: ...
-    def clear_halt_notices(self) -> None: ...
-    def settings_applied(self, settings: Settings) -> None: ...
-    def attached_applied(self, attached: bool) -> None: ...
-    def send_csv(self, client_id, text: str) -> None: ...
-    def ghost_applied(self, ghost: Ghost) -> None: ...
-    def ghost_status(self, note: str) -> None: ...
 
 
 class SimulationLoop:
@@ -62,9 +52,7 @@ class SimulationLoop:
         self.view = view or NullView()
         self.paused = False
         self.halted_reason = ""  # non-empty: diverged or raised; waits for Reset or a new task
-        self.real_time_factor = 1.0  # measured over the last second, relative to the speed
-        self._meter = RealTimeMeter()
-        self.behind = False
+        self.pace = Pace()  # simulated time against the wall clock, and the real-time factor
         self.window_s = 10.0  # [s] the plot window
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -72,7 +60,8 @@ class SimulationLoop:
         self.errors = 0
         self._robots: dict[str, object] = {}  # loaded once per catalog name
         self.ghost = Ghost()  # the optional second controller, stepped in lockstep (ghost.py)
-        self._rebuild()
+        self.rewind = Rewind()  # the last 30 s, to step back through and branch from (rewind.py)
+        self.rebuild()
 
     # -- life cycle -------------------------------------------------------------------------
     def start(self) -> None:
@@ -85,34 +74,43 @@ class SimulationLoop:
         if self._thread is not None:
             self._thread.join(timeout=5)
 
-    def _rebuild(self) -> None:
+    def rebuild(self) -> None:
         """A fresh run of the current settings (Reset, a new task or robot): it runs, unpaused."""
         robot = self._robots.get(self.settings.robot)
         if robot is None:
             robot = self._robots[self.settings.robot] = load_robot(self.settings.robot)
         self.sim = build_simulation(self.settings, robot)
         self.ghost.rebuild(self.settings, robot)
-        self._delay_goal = self.sim.delay_seconds  # [s] where the delay ramps to
+        self.rewind.restart(self.sim, self.settings)
+        self.delay_goal = self.sim.delay_seconds  # [s] where the delay ramps to
         self.plots = PlotBuffer(self.sim.robot.nv)
-        self.good = self._snapshot()
+        self.good = self.snapshot()
         self.halted_reason = ""
         self.paused = False
-        self.behind = False
+        self.pace.behind = False
         self.view.clear_halt_notices()
         self.view.robot_changed(self.sim, self.settings)  # may load meshes for seconds: anchor after it
         self.view.attached_applied(True)
-        self._anchor()
+        self.anchor()
 
-    def _anchor(self, sim_t: float | None = None) -> None:
-        """Simulated time follows the wall clock from now on, starting at ``sim_t`` (default: now)."""
-        self._wall0 = time.perf_counter()
-        self._sim0 = self.sim.t if sim_t is None else sim_t
-        self._meter.restart()
-        self.real_time_factor = 1.0
+    def anchor(self, sim_t: float | None = None) -> None:
+        self.pace.anchor(self.sim.t if sim_t is None else sim_t)
 
     def target_time(self, now: float) -> float:
         """[s] the simulated time the wall clock asks for now."""
-        return self._sim0 + (now - self._wall0) * self.settings.speed
+        return self.pace.target(now, self.settings.speed)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.pace.real_time_factor
+
+    @real_time_factor.setter
+    def real_time_factor(self, factor: float) -> None:
+        self.pace.real_time_factor = factor
+
+    @property
+    def behind(self) -> bool:
+        return self.pace.behind
 
     # -- the hand-over ----------------------------------------------------------------------
     def apply_pending(self) -> None:
@@ -122,100 +120,77 @@ class SimulationLoop:
         self.window_s = float(values.pop("window_s", self.window_s))
         if self.ghost.take(values, self.sim, self.settings):  # never touches the main run
             self.view.ghost_applied(self.ghost)  # may load the ghost's meshes for a second: anchor after it
-            self._anchor()
+            self.anchor()
         if values:
             old = self.settings
             if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
-                self._anchor(self.target_time(time.perf_counter()) if not self.paused else None)
+                self.anchor(self.target_time(time.perf_counter()) if not self.paused else None)
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
-                self._rebuild()
+                self.rebuild()
             else:
                 self._apply_live(changed, old)
             self.view.settings_applied(self.settings)
-        tasks = self.ghost.tasks(self.sim)  # the main run's and the ghost's: the same wrist, the same attachment
+        ghost_tasks = self.ghost.tasks(self.sim)[1:]  # the same wrist, the same attachment as the main run's
         if wrist is not None and self.settings.mode == "drag":
-            for task in tasks:
-                task.set_wrist(np.asarray(wrist, dtype=float))
-        if attached is not None and [task.set_attached(bool(attached)) for task in tasks][0]:
-            self.view.attached_applied(bool(attached))
+            p = np.asarray(wrist, dtype=float)
+            self._act(lambda sim, p=p: sim.task.set_wrist(p))
+            for task in ghost_tasks:
+                task.set_wrist(p)
+        if attached is not None:
+            a = bool(attached)
+            for task in ghost_tasks:
+                task.set_attached(a)
+            if self._act(lambda sim, a=a: sim.task.set_attached(a)):
+                self.view.attached_applied(a)
         for cmd in commands:
             self._command(cmd)
 
+    def _act(self, apply):
+        """Apply an input to the main run now, and log it in the history (replayed when rewinding)."""
+        result = apply(self.sim)
+        self.rewind.history.applied(self.sim, apply, self.settings)
+        return result
+
     def _command(self, cmd: str) -> None:
-        if cmd == "reset":
-            keep_paused = self.paused and not self.halted_reason  # paused by the user: stays paused
-            self._rebuild()
-            if keep_paused:
-                self._pause()
-            self.view.notify("Reset", "The simulation restarted from its initial state"
-                             + (" (paused: ▶ Play or space runs it)." if keep_paused else "."))
-        elif cmd == "toggle":
-            self._resume() if self.paused else self._pause()
-        elif cmd == "pause":
-            self._pause()
-        elif cmd == "resume":
-            self._resume()
-        elif cmd == "step":
-            if self.halted_reason:
-                self._cannot_resume()
-            else:
-                self.paused = True
-                self._guarded_steps(1)
-                self.sample_plots()
-                self._publish(force=True)
-        elif cmd.startswith("download:"):
-            self.view.send_csv(cmd.split(":", 1)[1], self.plots.csv_text(self.window_s))
-
-    def _pause(self) -> None:
-        self.paused = True
-        self._publish(force=True)
-
-    def _resume(self) -> None:
-        if self.halted_reason:
-            self._cannot_resume()
-            return
-        self.paused = False
-        self._anchor()
-        self._publish(force=True)
-
-    def _cannot_resume(self) -> None:
-        self.view.notify("Cannot resume", f"The run halted ({self.halted_reason}). Press Reset or choose a task "
-                                          "to start a new run.")
+        run_command(self, cmd)
 
     def _apply_live(self, changed: set[str], old: Settings) -> None:
         s = self.settings
-        apply_controller(self.sim, s.controller, old.controller, s.robot)  # the main run's only: the ghost has its own
+        # the main run's controller only (the ghost has its own); the delay is ramped, not jumped: a jump
+        # of 200 ms replays the last 200 ms of commands at once, a kick that near the critical delay can
+        # start a divergence the same delay from Reset never has
+        self._act(lambda sim, s=s, old=old, changed=frozenset(changed): (
+            apply_controller(sim, s.controller, old.controller, s.robot), apply_disturbances(sim, s, changed, old)))
         if "delay_ms" in changed:
-            # ramped, not jumped: a jump of 200 ms replays the last 200 ms of commands at once, a kick
-            # that near the critical delay can start a divergence the same delay from Reset never has
-            self._delay_goal = s.delay_ms / 1000.0
-        apply_disturbances(self.sim, s, changed, old)
+            self.delay_goal = s.delay_ms / 1000.0
         self.ghost.follow(s, changed, old)
 
     # -- stepping ---------------------------------------------------------------------------
     def _ramp_delay(self, seconds: float) -> None:
         """Move the delay toward the slider's value by at most DELAY_RATE × ``seconds`` [s]."""
-        now, goal = self.sim.delay_seconds, self._delay_goal
+        now, goal = self.sim.delay_seconds, self.delay_goal
         if now != goal:
             change = max(-DELAY_RATE * seconds, min(DELAY_RATE * seconds, goal - now))
-            self.sim.set_delay(goal if abs(goal - now) <= abs(change) else now + change)
+            delay = goal if abs(goal - now) <= abs(change) else now + change
+            self._act(lambda sim, d=delay: sim.set_delay(d))
 
-    def _guarded_steps(self, count: int) -> int:
+    def guarded_steps(self, count: int) -> int:
         self._ramp_delay(count * self.sim.dt)
+        self.rewind.history.before_step(self.sim, self.settings)
         done = 0
         try:
             for _ in range(count):
                 self.sim.step()
                 done += 1
                 if self.sim.status == "diverged":
-                    self._halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
+                    self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
                     break
         except Exception as exc:  # noqa: BLE001 - shown to the user, the server keeps serving
             self.errors += 1
             log.error("simulation raised:\n%s", traceback.format_exc())
-            self._halt(f"the simulation raised {type(exc).__name__}: {exc}")
+            self.halt(f"the simulation raised {type(exc).__name__}: {exc}")
         frozen = self.ghost.catch_up(self.sim)  # to the same control period, right after the main run
         if frozen:
             self.view.notify("Ghost frozen", f"The ghost {frozen}; the main run goes on.")
@@ -223,14 +198,15 @@ class SimulationLoop:
 
     def sample_plots(self) -> None:
         """The plot ring's sample of this period: the main run's and the ghost's (in lockstep)."""
-        self.plots.maybe_add(self.sim, self.ghost.sim)
+        if self.plots.maybe_add(self.sim, self.ghost.sim):
+            self.rewind.history.add_frame(self.sim.k, self.snapshot(), self.settings)
 
-    def _halt(self, reason: str) -> None:
+    def halt(self, reason: str) -> None:
         self.paused = True
         self.halted_reason = reason
         self.view.notify("Simulation halted", reason + " — the last good state is shown; press Reset.", error=True)
 
-    def _snapshot(self) -> Snapshot:
+    def snapshot(self) -> Snapshot:
         sim = self.sim
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
                         bool(sim.attached), sim.mode, self.ghost.q_pin)
@@ -239,46 +215,38 @@ class SimulationLoop:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""
         self.apply_pending()
         if not self.paused:
-            now = time.perf_counter()
-            lag = self.target_time(now) - self.sim.t
-            if lag > MAX_LAG_S * max(1.0, self.settings.speed):
-                self.behind = True
-                self._sim0, self._wall0 = self.sim.t, now  # re-anchor: drop the lost time, say so
-                lag = 0.0
-            steps = int(lag / self.sim.dt)
+            steps = self.pace.due_steps(self.sim.t, self.sim.dt, self.settings.speed)
             budget = time.perf_counter() + 0.5 / SCENE_HZ
             while steps > 0 and not self.paused:
                 chunk = min(steps, 10)
-                done = self._guarded_steps(chunk)
+                done = self.guarded_steps(chunk)
                 steps -= done
                 self.sample_plots()
                 if done < chunk or time.perf_counter() > budget:
                     break
-            self._measure_rtf()
+            self.pace.measure(self.sim.t, self.settings.speed)
         self.ticks += 1
-        self._publish()
-
-    def _measure_rtf(self) -> None:
-        factor = self._meter.add(time.perf_counter(), self.sim.t, self.settings.speed)
-        if factor is not None:
-            self.real_time_factor, self.behind = factor, factor < RTF_WARN
+        self.publish()
 
     _next_scene = _next_plot = _next_status = 0.0
 
-    def _publish(self, force: bool = False) -> None:
+    def publish(self, force: bool = False) -> None:
         now = time.perf_counter()
         if force or now >= self._next_scene:
             self._next_scene = now + 1.0 / SCENE_HZ
             if not self.halted_reason:  # once halted, the last good state stays on screen
-                self.good = self._snapshot()
-            self.view.draw(self.good)
+                self.good = self.snapshot()
+            frame = self.rewind.frame
+            self.view.draw(self.good) if frame is None else self.view.draw(frame.snap, self.rewind.trail(8.0))
         if force or now >= self._next_plot:
             self._next_plot = now + 1.0 / PLOT_HZ
-            self.view.plot(self.plots, self.settings, self.window_s)
+            end = None if self.rewind.frame is None else self.rewind.frame.snap.t
+            self.view.plot(self.plots, self.settings, self.window_s, end)
         if force or now >= self._next_status:
             self._next_status = now + 1.0 / STATUS_HZ
             self.view.status(self.status_lines(), self.paused)
             self.view.ghost_status(self.ghost.note(self.sim))
+            self.view.history(self.rewind, self.paused)
 
     def status_lines(self) -> list[str]:
         return status_lines(self)
@@ -294,7 +262,7 @@ class SimulationLoop:
             except Exception as exc:  # noqa: BLE001 - never let the thread die
                 self.errors += 1
                 log.error("dashboard loop raised:\n%s", traceback.format_exc())
-                self._halt(f"the dashboard loop raised {type(exc).__name__}: {exc}")
+                self.halt(f"the dashboard loop raised {type(exc).__name__}: {exc}")
             wait = TICK_S - (time.perf_counter() - t0)
             if wait > 0:
                 self.inbox.wake.wait(wait)

@@ -10,10 +10,13 @@ import html
 
 from robots import robot_names
 
-from .allowed_values import CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, choose, clamp, flag
+from .allowed_values import (CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, choose, clamp,
+                             clamp_number, flag)
 from .controller_folder import ControllerFolder
 from .ghost_panel import GhostPanel
 from .help import HELP_MD
+from .history import HISTORY_S
+from .plot_buffer import PLOT_SAMPLE_S
 from .settings import Settings
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
@@ -55,6 +58,11 @@ class Panel:
             self.reset = gui.add_button("Reset")
             self._add("speed", gui.add_dropdown("Speed", options=list(SPEED_LABELS.values()),
                                                 initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
+            self.rewind = gui.add_slider("Rewind [s]", min=-HISTORY_S, max=0.0, step=PLOT_SAMPLE_S, initial_value=0.0,
+                                         hint="Pauses and shows the run that many seconds ago (← / → step 20 ms)")
+            self.branch = gui.add_button("Branch from here", hint="Resume from the instant shown (change a setting "
+                                         "first); the original run goes on as the ghost")
+            self.history_note = gui.add_markdown("")
         with gui.add_folder("Task and robot"):
             self._add("mode", gui.add_dropdown("Task", options=[MODE_LABELS[m] for m in MODES],
                                                initial_value=MODE_LABELS[settings.mode]), MODE_LABELS[settings.mode])
@@ -120,6 +128,17 @@ class Panel:
         for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset")):
             button.on_click(lambda _, c=command: self.inbox.command(c))
 
+        @self.rewind.on_update
+        def _(event) -> None:
+            if _from_server(event):
+                return
+            try:
+                offset = min(0.0, max(-HISTORY_S, clamp_number("rewind", event.target.value)))
+            except RefusedValue as exc:
+                self._refused(event, str(exc))
+                return
+            self.inbox.command(f"scrub:{offset}")
+
     def _validate(self, key, raw):
         """(the settings value, the widget value) for a raw widget value; RefusedValue if refused."""
         if key in RANGES:
@@ -176,6 +195,17 @@ class Panel:
         self.ghost.set_robot(s.robot)
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"
+
+    def history_shown(self, offset_s: float, span_s: float, paused: bool) -> None:
+        """The rewind slider on the instant shown; the note says how far back one can go."""
+        if self.rewind.value != round(offset_s, 3):
+            self.rewind.value = round(offset_s, 3)
+        self.branch.visible = paused and offset_s < 0.0
+        text = (f"Rewound {-offset_s:.2f} s: ← / → step, *Branch from here* resumes from this instant, ▶ returns "
+                f"to now." if offset_s < 0.0 else f"History: the last {span_s:.0f} s (pause, then ← or the slider)."
+                if paused else "")
+        if self.history_note.content != text:
+            self.history_note.content = text
 
     def set_attached(self, attached: bool) -> None:
         self.good["attached"] = attached

@@ -58,11 +58,12 @@ class PlotBuffer:
     def __len__(self) -> int:
         return min(self._count, self.size)
 
-    def maybe_add(self, sim, ghost=None) -> None:
-        """Sample the main run (and ``ghost``, a Simulation in lockstep, where it has this period)."""
+    def maybe_add(self, sim, ghost=None) -> bool:
+        """Sample the main run (and ``ghost``, a Simulation in lockstep, where it has this period);
+        whether a sample was taken."""
         rec = sim.last
         if rec is None or rec.t < self._next:
-            return
+            return False
         self._next = rec.t + PLOT_SAMPLE_S
         n = self.n
         row = self._ring[self._count % self.size]
@@ -81,6 +82,15 @@ class PlotBuffer:
         else:  # no ghost, or a frozen one: a gap in its lines
             row[3 + 4 * n:] = math.nan
         self._count += 1
+        return True
+
+    def truncate(self, t: float) -> None:
+        """Forget the samples after ``t`` [s] (a branch of the run replaces them)."""
+        rows = self._ordered()
+        rows = rows[rows[:, 0] <= t].copy()
+        self._ring[:len(rows)] = rows
+        self._count = len(rows)
+        self._next = (rows[-1, 0] if len(rows) else -math.inf) + PLOT_SAMPLE_S
 
     def _ordered(self) -> np.ndarray:
         k = len(self)
@@ -89,10 +99,14 @@ class PlotBuffer:
         start = self._count % self.size
         return np.concatenate((self._ring[start:], self._ring[:start]))
 
-    def window(self, window_s: float, max_points: int | None = MAX_POINTS) -> dict[str, np.ndarray]:
-        """The last ``window_s`` [s], every ``stride``-th sample so that at most ``max_points`` remain
-        (None: all), as float32 columns: t, q, qd, u, r_tilde, ghost_e, ghost_u (k × n), force, speed (k)."""
+    def window(self, window_s: float, max_points: int | None = MAX_POINTS,
+               end: float | None = None) -> dict[str, np.ndarray]:
+        """The last ``window_s`` [s] (up to ``end`` [s] if given: a rewound instant), every ``stride``-th
+        sample so that at most ``max_points`` remain (None: all), as float32 columns: t, q, qd, u,
+        r_tilde, ghost_e, ghost_u (k × n), force, speed (k)."""
         rows = self._ordered()
+        if end is not None:
+            rows = rows[rows[:, 0] <= end + 1e-9]
         if len(rows):
             rows = rows[rows[:, 0] >= rows[-1, 0] - window_s]
         if max_points is not None and len(rows) > max_points:

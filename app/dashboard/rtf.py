@@ -1,13 +1,16 @@
-"""The real-time factor the status shows: simulated seconds per wall second over the last second,
-relative to the chosen speed (1.0: keeping up)."""
+"""Simulated time against the wall clock: how many periods are due (``Pace``), and the real-time
+factor the status shows: simulated seconds per wall second over the last second, relative to the
+chosen speed (1.0: keeping up)."""
 
 from __future__ import annotations
 
+import time
 from collections import deque
 
 from app.errors import AppError, quoted
 
 RTF_WINDOW_S = 1.0  # [s] the real-time factor is measured over this much wall time
+MAX_LAG_S = 2.0  # behind the wall clock by more than this (× speed): drop the lost time and say so
 RTF_WARN = 0.97  # measured / target below this raises the "cannot keep up" flag (3 %: one tick of jitter)
 
 
@@ -34,3 +37,39 @@ class RealTimeMeter:
         if w1 - w0 < 0.5 * self.window_s:
             return None
         return (s1 - s0) / (w1 - w0) / speed
+
+
+class Pace:
+    """Explicit state: where simulated time was anchored to the wall clock, the meter, the factor
+    measured and whether the run is behind."""
+
+    def __init__(self):
+        self.meter = RealTimeMeter()
+        self.real_time_factor = 1.0  # measured over the last second, relative to the speed
+        self.behind = False
+        self.anchor(0.0)
+
+    def anchor(self, sim_t: float) -> None:
+        """Simulated time follows the wall clock from now on, starting at ``sim_t`` [s]."""
+        self.wall0, self.sim0 = time.perf_counter(), sim_t
+        self.meter.restart()
+        self.real_time_factor = 1.0
+
+    def target(self, now: float, speed: float) -> float:
+        """[s] the simulated time the wall clock asks for at ``now``."""
+        return self.sim0 + (now - self.wall0) * speed
+
+    def due_steps(self, sim_t: float, dt: float, speed: float) -> int:
+        """Periods due now; over ``MAX_LAG_S`` (× speed) behind, the lost time is dropped and said."""
+        now = time.perf_counter()
+        lag = self.target(now, speed) - sim_t
+        if lag > MAX_LAG_S * max(1.0, speed):
+            self.behind = True
+            self.sim0, self.wall0 = sim_t, now  # re-anchor
+            return 0
+        return int(lag / dt)
+
+    def measure(self, sim_t: float, speed: float) -> None:
+        factor = self.meter.add(time.perf_counter(), sim_t, speed)
+        if factor is not None:
+            self.real_time_factor, self.behind = factor, factor < RTF_WARN

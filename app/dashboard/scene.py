@@ -145,9 +145,20 @@ class SceneView:
         self._vis = None
 
     # -- per frame --------------------------------------------------------------------------
-    def draw(self, snap, now: float) -> None:
+    def draw(self, snap, now: float, trail: list | None = None) -> None:
+        """Draw ``snap``; ``trail`` (snapshots up to it, oldest first): a rewound instant's trails."""
         if self._vis is None:
             return
+        if trail is not None:  # rewound: the trails as they were then
+            stride = max(1, len(trail) // TRAIL_POINTS)
+            kept = trail[::-1][::stride][::-1]
+            self._ee_trail = deque((np.array(s.p_ee, dtype=np.float32) for s in kept), maxlen=TRAIL_POINTS)
+            self._wrist_trail = deque((np.array(s.p_wrist, dtype=np.float32) for s in kept
+                                       if s.p_wrist is not None), maxlen=TRAIL_POINTS)
+            self._next_trail = now + 1.0 / TRAIL_HZ
+            with self.server.atomic():
+                self.ee_trail.points = _segments(self._ee_trail)
+                self.wrist_trail.points = _segments(self._wrist_trail)
         trails = now >= self._next_trail
         if trails:
             self._next_trail = now + 1.0 / TRAIL_HZ

@@ -1,0 +1,62 @@
+"""The run's commands (Play / Pause, Step, Reset, the history's back / forward / scrub / branch,
+Download data), applied by the simulation thread between periods."""
+
+from __future__ import annotations
+
+from .rewind import rewind_command
+
+
+def run_command(loop, cmd: str) -> None:
+    """One command from the panel, the keys or the command palette, applied between periods."""
+    if cmd == "reset":
+        keep_paused = loop.paused and not loop.halted_reason  # paused by the user: stays paused
+        loop.rebuild()
+        if keep_paused:
+            pause(loop)
+        loop.view.notify("Reset", "The simulation restarted from its initial state"
+                         + (" (paused: ▶ Play or space runs it)." if keep_paused else "."))
+    elif cmd == "toggle":
+        resume(loop) if loop.paused else pause(loop)
+    elif cmd == "pause":
+        pause(loop)
+    elif cmd == "resume":
+        resume(loop)
+    elif cmd in ("back", "forward") or cmd.startswith("scrub:") or cmd == "branch":
+        rewind(loop, cmd)
+    elif cmd == "step":
+        if loop.rewind.rewound:
+            rewind(loop, "forward")
+        elif loop.halted_reason:
+            cannot_resume(loop)
+        else:
+            loop.paused = True
+            loop.guarded_steps(1)
+            loop.sample_plots()
+            loop.publish(force=True)
+    elif cmd.startswith("download:"):
+        loop.view.send_csv(cmd.split(":", 1)[1], loop.plots.csv_text(loop.window_s))
+
+
+def pause(loop) -> None:
+    loop.paused = True
+    loop.publish(force=True)
+
+
+def rewind(loop, cmd: str) -> None:
+    rewind_command(loop, cmd)
+    loop.publish(force=True)
+
+
+def resume(loop) -> None:
+    loop.rewind.frame = None  # back to the present
+    if loop.halted_reason:
+        cannot_resume(loop)
+        return
+    loop.paused = False
+    loop.anchor()
+    loop.publish(force=True)
+
+
+def cannot_resume(loop) -> None:
+    loop.view.notify("Cannot resume", f"The run halted ({loop.halted_reason}). Press Reset or choose a task "
+                                      "to start a new run.")
