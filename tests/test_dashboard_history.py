@@ -48,12 +48,14 @@ def test_a_rewound_instant_is_the_live_state_bit_for_bit():
 def test_a_branch_resumes_from_the_instant_and_the_original_goes_on_as_the_ghost(mode):
     """Rewound 3 s and branched with Γ = 1e3: the run resumes at that period, the plot ring before it is
     untouched bit for bit and nothing after it is kept; the original, now the ghost, replays its own inputs
-    (drag: the wrist moved after the branch point) and reaches the present bit for bit as the original did,
+    (a push; drag: the wrist moved after the branch point) and reaches the present bit for bit as the original did,
     while the branch differs."""
     loop = headless(mode=mode, noise=0.05)
     run(loop, 5.0)
-    for i in range(4):  # inputs in what will be the original's future
+    for i in range(4):  # inputs in what will be the original's future, a push among them
         loop.inbox.put("wrist", loop.sim.ee_position + np.array([0.0, 0.02 * i, 0.01]))
+        if i == 2:
+            loop.inbox.command("push")
         loop.apply_pending()
         run(loop, 0.5)
     present = loop.sim.fork()

@@ -119,3 +119,26 @@ def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
         loop.guarded_steps(500)
     row = loop.status_lines()[2]
     assert row.startswith("⚠ HALTED: diverged at t = ") and "rad exceeds" not in row and len(row) < 60, row
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_push_moves_the_arm_in_every_task_and_the_controller_recovers(mode):
+    """A push (the stated pulse at the end effector) moves the arm away from an identical unpushed run by
+    more than 0.05 rad, is drawn while it lasts, and 3 s later the runs agree within a tenth of that peak."""
+    from app.dashboard.push import PUSH_S
+
+    pushed, alone = headless(mode=mode), headless(mode=mode)
+    run(pushed, 5.0)
+    run(alone, 5.0)
+    pushed.inbox.command("push")
+    pushed.apply_pending()
+    assert pushed.snapshot().push is not None and np.linalg.norm(pushed.snapshot().push) > 0
+    gaps = []
+    for _ in range(60):
+        run(pushed, 0.05)
+        run(alone, 0.05)
+        gaps.append(float(np.max(np.abs(pushed.sim.plant.q - alone.sim.plant.q))))
+    assert pushed.snapshot().push is None  # the pulse ended after PUSH_S
+    assert max(gaps) > 0.05 and gaps[-1] < 0.1 * max(gaps), (max(gaps), gaps[-1])
+    assert int(np.argmax(gaps)) * 0.05 < PUSH_S + 0.5
+    assert pushed.sim.status == "ok"

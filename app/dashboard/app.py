@@ -195,7 +195,8 @@ class DashboardApp:
         panel.branch.on_click(lambda _: inbox.command("branch"))
         for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),
                                        ("Step one period (paused in the history: forward)", "arrowright", "step"),
-                                       ("Back through the history", "arrowleft", "back")):
+                                       ("Back through the history", "arrowleft", "back"),
+                                       ("Push the end effector", "p", "push")):
             handle = self.server.gui.add_command(label, hotkey=hotkey)
             handle.on_trigger(lambda _, c=command: inbox.command(c))
 

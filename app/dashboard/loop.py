@@ -28,6 +28,7 @@ from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
 from .settings import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
+from .push import PushSource, push
 from .rewind import Rewind
 from .run_commands import run_command
 from .views import NullView
@@ -208,8 +209,17 @@ class SimulationLoop:
 
     def snapshot(self) -> Snapshot:
         sim = self.sim
+        source = sim.engine.source
+        pushed = source.force.copy() if isinstance(source, PushSource) and source.active else None
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
-                        bool(sim.attached), sim.mode, self.ghost.q_pin)
+                        bool(sim.attached), sim.mode, self.ghost.q_pin, pushed)
+
+    def push(self) -> None:
+        """A force pulse at the end effector now (push.py), on the main run and alike on the ghost."""
+        robot = self.settings.robot
+        self._act(lambda sim, r=robot: push(sim, r))
+        if self.ghost.running and self.ghost.original_from is None:
+            push(self.ghost.sim, robot)
 
     def tick(self) -> None:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""

@@ -17,6 +17,7 @@ from .ghost_panel import GhostPanel
 from .help import HELP_MD
 from .history import HISTORY_S
 from .plot_buffer import PLOT_SAMPLE_S
+from .push import PUSH_N, PUSH_S
 from .settings import Settings
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
@@ -29,6 +30,12 @@ def _from_server(event) -> bool:
     """viser calls update callbacks synchronously when the server itself assigns a value (echoes of
     settings already in force, corrections): those must not be handed over again."""
     return event.client is None
+
+
+def push_hint() -> str:
+    forces = ", ".join(f"{robot} {n:g} N" for robot, n in PUSH_N.items())
+    return (f"A force pulse at the end effector for {PUSH_S:g} s, horizontal and sideways ({forces}); the "
+            "controller is not told: the plots show its recovery")
 
 
 def status_html(lines: list[str]) -> str:
@@ -56,6 +63,7 @@ class Panel:
             self.play = gui.add_button("❚❚ Pause")
             self.step = gui.add_button("Step (one period)")
             self.reset = gui.add_button("Reset")
+            self.push = gui.add_button("Push (p)", hint=push_hint())
             self._add("speed", gui.add_dropdown("Speed", options=list(SPEED_LABELS.values()),
                                                 initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
             self.rewind = gui.add_slider("Rewind [s]", min=-HISTORY_S, max=0.0, step=PLOT_SAMPLE_S, initial_value=0.0,
@@ -125,7 +133,7 @@ class Panel:
         for key, handle in self.handles.items():
             self._wire_value(key, handle)
         self._wire_value("attached", self.attached)
-        for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset")):
+        for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset"), (self.push, "push")):
             button.on_click(lambda _, c=command: self.inbox.command(c))
 
         @self.rewind.on_update

@@ -41,6 +41,7 @@ class Snapshot:
     attached: bool
     mode: str
     ghost_q_pin: np.ndarray | None = None  # the ghost's pose (None: no ghost)
+    push: np.ndarray | None = None  # [N] the push under way at the end effector (None: none)
 
 
 class PlotBuffer:

@@ -33,6 +33,11 @@ def run_command(loop, cmd: str) -> None:
             loop.guarded_steps(1)
             loop.sample_plots()
             loop.publish(force=True)
+    elif cmd == "push":
+        if loop.halted_reason or loop.rewind.rewound:
+            loop.view.notify("Push", "A push acts on the running present: press Reset, or ▶ Play to return to now.")
+        else:
+            loop.push()
     elif cmd.startswith("download:"):
         loop.view.send_csv(cmd.split(":", 1)[1], loop.plots.csv_text(loop.window_s))
 

@@ -14,7 +14,8 @@ TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
-ORANGE, RED, BLUE = (240, 160, 30), (220, 30, 30), (40, 120, 230)
+ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
+PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
 
 
 def reach_of(robot) -> float:
@@ -59,6 +60,9 @@ class SceneView:
         self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
                                             head_radius=0.01, head_length=0.02, visible=False)
         self.force_label = scene.add_label("/force_label", "", visible=False, font_screen_scale=0.9)
+        self.push_arrow = scene.add_arrows("/push", points=np.zeros((1, 2, 3)), colors=MAGENTA, shaft_radius=0.006,
+                                           head_radius=0.016, head_length=0.03, visible=False)
+        self.push_label = scene.add_label("/push_label", "", visible=False, font_screen_scale=0.9)
         self.ee_trail = scene.add_line_segments("/trail/ee", points=np.zeros((1, 2, 3)), colors=BLUE,
                                                 thickness=2.0, thickness_units="screen")
         self.wrist_trail = scene.add_line_segments("/trail/wrist", points=np.zeros((1, 2, 3)), colors=ORANGE,
@@ -84,6 +88,9 @@ class SceneView:
             self.force_arrow.shaft_radius = 0.008 * reach
             self.force_arrow.head_radius = 0.02 * reach
             self.force_arrow.head_length = 0.04 * reach
+            self.push_arrow.shaft_radius = 0.012 * reach
+            self.push_arrow.head_radius = 0.03 * reach
+            self.push_arrow.head_length = 0.06 * reach
             # the wrist may be dragged anywhere within this box [m] (clamped on the server)
             self.wrist_box = (np.array([-1.5 * reach, -1.5 * reach, floor_z]),
                               np.array([1.5 * reach, 1.5 * reach, 2.0 * reach]))
@@ -166,6 +173,7 @@ class SceneView:
         with self.server.atomic():
             self._vis.display(snap.q_pin)
             self.ghost_arm.draw(snap.ghost_q_pin)
+            self._draw_push(snap)
             if trails:
                 self.ee_trail.points = _segments(self._ee_trail)
             if snap.p_wrist is None:
@@ -177,6 +185,19 @@ class SceneView:
                 self._wrist_trail.append(np.array(snap.p_wrist, dtype=np.float32))
                 self.wrist_trail.points = _segments(self._wrist_trail)
             self._draw_force(snap)
+
+    def _draw_push(self, snap) -> None:
+        """The push under way: an arrow pointing into the end effector along the force, labelled."""
+        shown = snap.push is not None
+        if self.push_arrow.visible != shown:
+            self.push_arrow.visible = self.push_label.visible = shown
+        if not shown:
+            return
+        f = np.asarray(snap.push, dtype=float)
+        tail = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach
+        self.push_arrow.points = np.array([[tail, snap.p_ee]], dtype=np.float32)
+        self.push_label.position = tuple(tail)
+        self.push_label.text = f"push {np.linalg.norm(f):.0f} N"
 
     def _draw_force(self, snap) -> None:
         f = np.asarray(snap.force, dtype=float)

@@ -1,0 +1,69 @@
+"""A push: a force pulse at the end effector, in any task (MuJoCo's perturbation, as a key or a button).
+
+The pulse is ``PUSH_N[robot]`` newtons, horizontal and sideways (perpendicular to the base → end
+effector direction, so it turns the arm about its base and bends it), held for ``PUSH_S``; it acts
+on the plant as the joint torque Jᵀ F at the present q each period (Pinocchio's end-effector
+Jacobian, ``Kinematics``), added to the task's own external torque (the drag spring's). The
+controller does not know of it: what the plots show afterwards is its recovery.
+
+``PushSource`` stands between the engine and the task (the engine's ``source``): it forwards every
+call to the task and adds the pulse to ``external_torque()``. It is state of the run, so a fork (a
+ghost, a history snapshot) carries it, and a push started through the loop's ``_act`` is an input
+the history replays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+PUSH_S = 0.2  # [s] the pulse's duration
+#: [N] the pulse's magnitude per robot: about a tenth of a radian at the wrist for each
+PUSH_N = {"paper-arm": 15.0, "ur5": 20.0, "panda": 25.0}
+DEFAULT_PUSH_N = 20.0
+
+
+class PushSource:
+    """The task, with a force pulse added to its external torque while one lasts."""
+
+    def __init__(self, task, engine, kinematics):
+        self.task, self.engine, self.kinematics = task, engine, kinematics
+        self.force = np.zeros(3)  # [N] world frame, of the pulse under way
+        self.until_k = -1  # the pulse acts on the periods before this one
+
+    def __getattr__(self, name):  # everything else is the task's (deepcopy sees no task until it is set)
+        if name in ("task", "__deepcopy__", "__getstate__", "__setstate__") or name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self.task, name)
+
+    def start(self, force_world: np.ndarray, steps: int) -> None:
+        self.force = np.asarray(force_world, dtype=float).copy()
+        self.until_k = self.engine.k + int(steps)
+
+    @property
+    def active(self) -> bool:
+        return self.engine.k < self.until_k
+
+    def external_torque(self):
+        tau = self.task.external_torque()
+        n = self.engine.plant.q.shape[1]
+        tau = np.zeros((1, n)) if tau is None else np.array(tau, dtype=float).reshape(1, n)
+        if self.active:
+            _, J = self.kinematics.ee_position_and_jacobian(self.engine.plant.q[0])
+            tau = tau + (J.T @ self.force)[None]
+        return tau
+
+
+def push_force(p_ee: np.ndarray, robot: str) -> np.ndarray:
+    """[N] the pulse: horizontal, perpendicular to the base → end effector direction, ``PUSH_N``."""
+    d = np.array([p_ee[0], p_ee[1], 0.0])
+    d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([1.0, 0.0, 0.0])
+    return PUSH_N.get(robot, DEFAULT_PUSH_N) * np.array([-d[1], d[0], 0.0])
+
+
+def push(sim, robot: str, seconds: float = PUSH_S) -> PushSource:
+    """Start a pulse on ``sim`` now (installing the ``PushSource`` once); the source."""
+    source = sim.engine.source
+    if not isinstance(source, PushSource):
+        source = sim.engine.source = PushSource(sim.task, sim.engine, sim.kinematics)
+    source.start(push_force(sim.ee_position, robot), round(seconds / sim.dt))
+    return source
