@@ -142,3 +142,28 @@ def test_a_push_moves_the_arm_in_every_task_and_the_controller_recovers(mode):
     assert max(gaps) > 0.05 and gaps[-1] < 0.1 * max(gaps), (max(gaps), gaps[-1])
     assert int(np.argmax(gaps)) * 0.05 < PUSH_S + 0.5
     assert pushed.sim.status == "ok"
+
+
+def test_running_rms_since_reset_reads_the_ghost_against_the_main_run():
+    """Sinusoid, an l1 ghost at Γ = 1e3 beside the main l1 at 1e5: the running RMS of q − qd per joint is the
+    RMS of every period since Reset (checked against the records stepped alike), the ghost's is larger, and
+    Reset starts both again."""
+    from app.dashboard.running_rms import rms_text
+
+    loop = headless(mode="sinusoid")
+    loop.inbox.put("ghost.on", True)
+    loop.inbox.put("ghost.controller", loop.ghost.settings.controller.with_(controller_type="l1", log10_gamma=3.0))
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    twin = loop.sim.fork()
+    errors = []
+    for _ in range(10000):
+        twin.step()
+        errors.append(twin.last.q - twin.last.qd)
+    run(loop, 10.0)
+    np.testing.assert_allclose(loop.rms.value, np.sqrt(np.mean(np.square(errors), axis=0)), rtol=1e-12)
+    assert np.max(loop.ghost.rms.value) > 1.5 * np.max(loop.rms.value)
+    assert rms_text(loop.rms, loop.ghost.rms).count("·") == 1
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    assert loop.rms.value is None and loop.ghost.rms.value is None

@@ -23,11 +23,17 @@ from .allowed_values import flag
 from .settings import Settings
 from .plot_buffer import points_for
 from .plots import PlotsView
+from .running_rms import rms_text
 from .scene import SceneView
 from .viser_internals import install_strict_checkboxes
 
-CONTROL_WIDTH_PX = 330
-PLOTS_WIDTH_PX = 500
+CONTROL_WIDTH_PX = 310
+PLOTS_WIDTH_PX = 440
+
+
+def _set_content(handle, text: str) -> None:
+    if handle.content != text:
+        handle.content = text
 
 
 DOWNLOAD_NOTE_S = 3.0  # [s] the "saved" note closes itself after this
@@ -66,6 +72,14 @@ class _View:
 
     def history(self, rewind, paused) -> None:
         self.app.panel.history_shown(rewind.offset_s, rewind.history.span_s, paused)
+
+    def running(self, rms, ghost_rms, pace) -> None:
+        app = self.app
+        _set_content(app.rms, rms_text(rms, ghost_rms))
+        loop = app.loop
+        speed = loop.settings.speed
+        text = "paused" if loop.paused else f"real time ×{pace.real_time_factor * speed:.2f}"
+        _set_content(app.hud, f'<div style="font-size:0.85em;padding:0 0.4em">t = {loop.sim.t:.2f} s · {text}</div>')
 
     def ghost_applied(self, ghost) -> None:
         self._ghost_on = ghost.settings.on
@@ -133,9 +147,15 @@ class DashboardApp:
         self.plots_panel = gui.add_panel()
         with self.plots_panel.add_tab("Plots"):
             self.window = gui.add_dropdown("Plot window", options=list(WINDOW_LABELS), initial_value="10 s")
+            self.rms = gui.add_markdown("")  # the running RMS of q − qd since Reset, main run and ghost
             self.plots_tab = gui.add_folder("Live", expand_by_default=True)
         self.plots_panel.dock_right()
         self.plots_panel.set_width(PLOTS_WIDTH_PX)
+        self.hud_panel = gui.add_panel()  # the 3D view's top-left corner: time and the real-time factor
+        with self.hud_panel.add_tab("Run"):
+            self.hud = gui.add_html("")
+        self.hud_panel.float(x=-12, y=12, width=230)
+        self.panels_hidden = False
         self.plots = PlotsView(self.server, self.plots_tab)
         self.scene = SceneView(self.server, self.inbox)
         self.margin_view = MarginView(self.panel.margin_label, self.panel.delay)
@@ -196,9 +216,17 @@ class DashboardApp:
         for label, hotkey, command in (("Play / pause", "space", "toggle"), ("Reset", "R", "reset"),
                                        ("Step one period (paused in the history: forward)", "arrowright", "step"),
                                        ("Back through the history", "arrowleft", "back"),
-                                       ("Push the end effector", "p", "push")):
+                                       ("Push the end effector", "P", "push")):
             handle = self.server.gui.add_command(label, hotkey=hotkey)
             handle.on_trigger(lambda _, c=command: inbox.command(c))
+        self.server.gui.add_command("Hide / show the side panels", hotkey="H").on_trigger(
+            lambda _: self.toggle_panels())
+
+    def toggle_panels(self) -> None:
+        """Minimize both side panels (the 3D view takes the screen), or bring them back."""
+        self.panels_hidden = not self.panels_hidden
+        for panel in (self.server.gui.main_panel, self.plots_panel):
+            panel.minimize() if self.panels_hidden else panel.expand()
 
     @property
     def port(self) -> int:

@@ -29,6 +29,7 @@ from .allowed_values import RefusedValue, flag
 from .controller_settings import ControllerSettings
 from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
+from .running_rms import RunningRms
 from .settings import Settings
 
 log = logging.getLogger("l1arm.dashboard")
@@ -67,6 +68,7 @@ class Ghost:
         self.errors = 0
         self.original_from: float | None = None  # [s] the ghost is the original run of a branch made here
         self._replay: list = []  # the original's inputs still to apply: (period, function of the run)
+        self.rms: RunningRms | None = None  # q − qd since the ghost (re)started
 
     @property
     def running(self) -> bool:
@@ -83,6 +85,7 @@ class Ghost:
         so that it goes on bit for bit as the original did; it follows no live change."""
         self.settings, self.sim, self.frozen_reason = settings, sim, ""
         self._replay, self.original_from = list(inputs), t_branch
+        self._restarted()
         self._keep_pose()
 
     # -- life cycle -------------------------------------------------------------------------
@@ -90,6 +93,7 @@ class Ghost:
         """With the main run's rebuild: a fresh run of the same settings with the ghost's controller."""
         self.frozen_reason, self._replay, self.original_from = "", [], None
         self.sim = build_simulation(self.settings.controller_of(main), robot) if self.settings.on else None
+        self._restarted()
         self._keep_pose()
 
     def take(self, values: dict, main_sim: Simulation, main: Settings) -> bool:
@@ -109,6 +113,7 @@ class Ghost:
             return
         if self.sim is None or self.frozen_reason:
             self.sim, self.frozen_reason = main_sim.fork(), ""
+            self._restarted()
             reference = main.controller  # the fork has the main run's controller: change what differs from it
         else:
             reference = old.controller
@@ -133,6 +138,7 @@ class Ghost:
                 while self._replay and self._replay[0][0] <= sim.k:
                     self._replay.pop(0)[1](sim)
                 sim.step()
+                self.rms.add(sim.last)
                 if sim.status == "diverged":
                     return self._freeze(f"diverged at t = {sim.diverged_at:.3f} s: {sim.reason}")
         except Exception as exc:  # noqa: BLE001 - the ghost freezes; the main run and the server go on
@@ -145,6 +151,9 @@ class Ghost:
     def _freeze(self, reason: str) -> str:
         self.frozen_reason = reason
         return reason
+
+    def _restarted(self) -> None:
+        self.rms = None if self.sim is None else RunningRms(self.sim.robot.nv)
 
     def _keep_pose(self) -> None:
         if self.sim is None:

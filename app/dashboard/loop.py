@@ -29,6 +29,7 @@ from .live_scenario import build_simulation
 from .settings import REBUILD, Settings
 from .plot_buffer import PlotBuffer, Snapshot
 from .push import PushSource, push
+from .running_rms import RunningRms
 from .rewind import Rewind
 from .run_commands import run_command
 from .views import NullView
@@ -85,6 +86,7 @@ class SimulationLoop:
         self.rewind.restart(self.sim, self.settings)
         self.delay_goal = self.sim.delay_seconds  # [s] where the delay ramps to
         self.plots = PlotBuffer(self.sim.robot.nv)
+        self.rms = RunningRms(self.sim.robot.nv)  # since this Reset (or branch)
         self.good = self.snapshot()
         self.halted_reason = ""
         self.paused = False
@@ -184,6 +186,7 @@ class SimulationLoop:
         try:
             for _ in range(count):
                 self.sim.step()
+                self.rms.add(self.sim.last)
                 done += 1
                 if self.sim.status == "diverged":
                     self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
@@ -257,6 +260,7 @@ class SimulationLoop:
             self.view.status(self.status_lines(), self.paused)
             self.view.ghost_status(self.ghost.note(self.sim))
             self.view.history(self.rewind, self.paused)
+            self.view.running(self.rms, self.ghost.rms if self.ghost.running else None, self.pace)
 
     def status_lines(self) -> list[str]:
         return status_lines(self)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from .ghost import GhostSettings
 from .history import Frame, History
+from .running_rms import RunningRms
 
 
 class Rewind:
@@ -84,6 +85,7 @@ def branch(loop) -> None:
     loop.sim, loop.settings, loop.halted_reason, loop.paused = sim, settings, "", True
     loop.delay_goal = settings.delay_ms / 1000.0
     loop.plots.truncate(sim.t)
+    loop.rms = RunningRms(sim.robot.nv)  # since the branch
     history.truncate(frame.k)
     loop.rewind.frame = None
     loop.good = loop.snapshot()
