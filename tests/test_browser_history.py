@@ -1,0 +1,84 @@
+"""The history and the push in a real browser: rewind, step back, branch; a push and its recovery."""
+
+import time
+
+import numpy as np
+import pytest
+
+from app.dashboard.allowed_values import MODE_LABELS
+from app.dashboard.app import DashboardApp
+from app.dashboard.settings import Settings
+from tests.browser_session import CHARTS_JS, MARKS, browser_on, fill_slider, pick
+from tests.margin_stubs import cheap_job
+from tests.viser_client import free_port, wait_for
+
+pytestmark = MARKS
+
+
+@pytest.fixture(scope="module")
+def app_page():
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
+    try:
+        with browser_on(app) as page:
+            yield app, page
+    finally:
+        app.stop()
+
+
+def test_rewind_step_back_and_branch_through_the_page(app_page):
+    """Sinusoid: Pause, Rewind −2 s (the charts end at that instant), ← one frame back, Branch from here,
+    Γ = 1e3, Play: the run resumed from that exact period, the plot samples before it are bit for bit
+    those of the original, and after it the branch and the original (now the ghost) differ."""
+    app, page = app_page
+    loop = app.loop
+    pick(page, "Task", MODE_LABELS["sinusoid"])
+    assert wait_for(lambda: loop.settings.mode == "sinusoid" and loop.sim.t > 6.0, timeout=30)
+    page.get_by_role("button", name="❚❚ Pause").click()
+    assert wait_for(lambda: loop.paused, timeout=10)
+    fill_slider(page, "Rewind [s]", "-2")
+    assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.offset_s == pytest.approx(-2.0, abs=0.03),
+                    timeout=10)
+    frame = loop.rewind.frame
+    assert wait_for(lambda: all(abs(c["last"] - frame.snap.t) < 1e-3 for c in page.evaluate(CHARTS_JS)), timeout=5)
+    page.locator('canvas[data-engine^="three.js"]').click(position={"x": 20, "y": 400})
+    page.keyboard.press("ArrowLeft")
+    assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.frame.k < frame.k, timeout=10)
+    frame = loop.rewind.frame
+    before = loop.plots._ordered().copy()
+    page.get_by_role("button", name="Branch from here").click()
+    assert wait_for(lambda: loop.ghost.original_from is not None, timeout=10)
+    assert loop.sim.k == frame.k and loop.paused
+    fill_slider(page, "log10 Γ", "3")
+    assert wait_for(lambda: loop.settings.controller.log10_gamma == 3.0, timeout=10)
+    page.get_by_role("button", name="▶ Play").click()
+    assert wait_for(lambda: loop.sim.t > frame.snap.t + 2.0, timeout=20)
+    rows = loop.plots._ordered()
+    kept = before[before[:, 0] <= frame.snap.t]
+    assert np.array_equal(rows[:len(kept)], kept, equal_nan=True)
+    n = loop.sim.robot.nv
+    after = rows[len(kept):]
+    main_e, ghost_e = after[:, 1:1 + n] - after[:, 1 + n:1 + 2 * n], after[:, 3 + 4 * n:3 + 5 * n]
+    assert np.all(np.isfinite(ghost_e)) and np.max(np.abs(main_e - ghost_e)) > 1e-3
+
+
+def test_a_push_from_the_page_moves_the_arm_and_the_controller_recovers(app_page):
+    """Drag task, static hold: the Push button draws the push arrow, the tracking error jumps by more than
+    0.03 rad, and within 3 s it is back under a fifth of that peak."""
+    app, page = app_page
+    loop = app.loop
+    pick(page, "Task", MODE_LABELS["drag"])
+    assert wait_for(lambda: loop.settings.mode == "drag" and loop.sim.mode == "static" and loop.sim.t > 10.0,
+                    timeout=30)
+    n = loop.sim.robot.nv
+    error = lambda w: np.max(np.abs(w["q"] - w["qd"]), axis=1)  # noqa: E731
+    quiet = float(np.max(error(loop.plots.window(1.0, None))))
+    t_push = loop.sim.t
+    page.get_by_role("button", name="Push (p)").click()
+    assert wait_for(lambda: app.scene.push_arrow.visible, timeout=5)
+    assert wait_for(lambda: loop.sim.t > t_push + 3.5, timeout=20)
+    w = loop.plots.window(5.0, None)
+    e, t = error(w), w["t"]
+    peak = float(np.max(e[t > t_push]))
+    assert peak > 0.03 and peak > 5 * quiet, (peak, quiet, n)
+    assert float(np.max(e[t > t_push + 3.0])) < 0.2 * peak
+    assert not app.scene.push_arrow.visible
