@@ -18,7 +18,7 @@ from .help import HELP_MD
 from .history import HISTORY_S
 from .plot_buffer import PLOT_SAMPLE_S
 from .push import PUSH_N, PUSH_S
-from .settings import Settings
+from .settings import REBUILD, Settings
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
 
@@ -171,6 +171,8 @@ class Panel:
             taken = take_value(event, self.good, key, lambda raw: self._validate(key, raw), self._refused)
             if taken is None:
                 return
+            if key in REBUILD:  # a rebuild takes seconds (meshes): say so at once
+                self.set_status([f"loading {taken[1]}…", "", ""])
             self.inbox.put(key, taken[0])
 
     def _refused(self, event, message: str) -> None:
