@@ -13,7 +13,7 @@ from .arm_visual import GhostArm, load_arm, remove_arm
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
-CAMERA_REACHES = 2.4  # the camera's distance from the arm's middle, in reaches
+CAMERA_REACHES = 3.2  # the camera's distance from the arm's middle, in reaches: the whole reach sphere in view
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
@@ -38,8 +38,6 @@ def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, 
     side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
     look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
     direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
-    # 3/4 of the reach sphere between the panels: the arm's sweep in the sinusoid stays in view, and a
-    # ur5 is not a 60 × 80 px figure (it was at 3.2 × reach)
     pos = look + CAMERA_REACHES * reach * direction / np.linalg.norm(direction)
     return tuple(pos.tolist()), tuple(look.tolist())
 
