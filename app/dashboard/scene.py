@@ -13,6 +13,7 @@ from .arm_visual import GhostArm, load_arm, remove_arm
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
+FLOOR_RGB = (150, 160, 175)  # a blue-grey
 CAMERA_REACHES = 3.2  # the camera's distance from the arm's middle, in reaches: the whole reach sphere in view
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
@@ -81,8 +82,10 @@ class SceneView:
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
             if self._grid is not None:
                 self._grid.remove()
+            # a tinted floor: a white arm (the panda) stands out from it, as from the white background
             self._grid = self.server.scene.add_grid("/floor", width=4 * reach, height=4 * reach,
-                                                    cell_size=reach / 5, position=(0.0, 0.0, floor_z))
+                                                    cell_size=reach / 5, position=(0.0, 0.0, floor_z),
+                                                    plane_color=FLOOR_RGB, plane_opacity=0.45)
             # bigger than any end-effector sphere of the catalog, so that it shows around it at rest
             self.wrist_ball.radius = max(0.045, 0.07 * reach)
             self._gizmo_scale = 0.45 * reach
