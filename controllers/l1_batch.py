@@ -1,6 +1,7 @@
 """B runs of the sampled L1 controller in lockstep (eqs. 12–15 of ``docs/model.md``).
 
-The one implementation of the closed-form sampled law: ``L1Controller`` is a batch of one. Each
+The one implementation of the closed-form sampled law (a ``BatchController``; a single run is a
+batch of one). Each
 run has its own parameters (Γ, a_m, K_sp, ωc, ζ, Λ, bounds, regressor) and its own state
 x = [r̂; θ̂; σ̂; u; u̇] (rows of a (B, 5, n) array) and ρ (B,).
 
@@ -18,10 +19,13 @@ from typing import Sequence
 
 import numpy as np
 
+from .batch_controller import check_rows
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
 from .controller_config import ControllerConfig
 from .projection import projection
+
+_max = np.maximum.reduce  # ndarray.max without its Python wrapper (the hot path's reductions)
 
 # rows of the stacked state x = [r̂; θ̂; σ̂; u; u̇] that the closed-form map acts on
 R, TH, SG, U, UD = range(5)
@@ -62,6 +66,7 @@ class L1Batch:
             raise InvalidParameter("configs", configs, "at least one ControllerConfig")
         self.B, self.n, self.dt = len(configs), int(n), float(dt)
         self.configs = list(configs)
+        self._shape = (self.B, self.n)
         for name in ("gp", "alpha", "a_m", "inner", "theta_bound", "sigma_bound", "epsilon"):
             setattr(self, f"_{name}", np.zeros(self.B))
         self._running_max = np.zeros(self.B, dtype=bool)
@@ -70,6 +75,7 @@ class L1Batch:
         self._A = np.zeros((self.B, 5, 5))
         self._b = np.zeros((self.B, 5))
         self._w = np.zeros((self.B, 5))
+        self._b3, self._w3 = self._b[..., None], self._w[..., None]  # views, (B, 5, 1)
         self._rho_built = np.full(self.B, np.nan)  # ρ each run's (A, b, w) was built for
         self._folded_built = True
         for k, c in enumerate(configs):
@@ -120,51 +126,60 @@ class L1Batch:
         """η̂ = θ̂ ρ + σ̂ of the current state, (B, n)."""
         return self.x[:, TH] * self.rho[:, None] + self.x[:, SG]
 
+    def servo_gains(self) -> np.ndarray:
+        """A_m per run: u_T = u + A_m r, the A_m r part closed continuously by the plant."""
+        return self._a_m.copy()
+
     # -- one sample -----------------------------------------------------------------------------
     kind = "l1"
     needs_true_f = False
     needs_model = False
 
     def step(self, r: np.ndarray, *, u_pred: np.ndarray | None = None, f_true: np.ndarray | None = None,
-             active: np.ndarray | None = None):
+             active: np.ndarray | None = None, joint=None):
         """One sample of every active run: r (B, n) measured now; returns (u, u̇) (B, n) to hold
         over [t, t + dt) — C(s)'s output now, which does not see this sample's η̂ (strictly proper).
 
-        ``u_pred`` (B, n): the u each predictor sees (None: its own u); ``f_true`` is not read (the
-        reference system's). Inactive runs keep their state.
+        ``u_pred`` (B, n): the u each predictor sees (None: its own u); ``f_true`` and ``joint`` are
+        not read (the reference system's, the model-based laws'). Inactive runs keep their state.
         """
+        check_rows("r", r, self._shape)
         x = self.x
-        r_norm = np.abs(r).max(axis=1)
+        r_norm = _max(np.abs(r), axis=1)
         if self._all_running_max:
             rho = np.maximum(self.rho, r_norm)
         else:
             rho = np.where(self._running_max, np.maximum(self.rho, r_norm), r_norm)
         r_tilde = x[:, R] - r
-        u, u_dot = x[:, U].copy(), x[:, UD].copy()
-        free = np.abs(x[:, TH:U]).max(axis=(1, 2)) < self._inner
+        u, u_dot = x[:, U], x[:, UD]  # views of the state before this sample, which no one writes again
+        free = _max(np.abs(x[:, TH:U]), axis=(1, 2)) < self._inner
         if active is not None:
             rho = np.where(active, rho, self.rho)
             r_tilde = np.where(active[:, None], r_tilde, self.r_tilde)
             free &= active
-            projected = active & ~free
-        else:
-            projected = ~free
         folded = u_pred is None
-        all_free = bool(free[0]) if self.B == 1 else bool(free.all())  # (indexing is faster for one run)
-        if all_free or free.any():
+        if bool(free[0]) if self.B == 1 else bool(free.all()):  # every run free (indexing is faster for one)
             self._build(free, rho, folded)
             new = np.matmul(self._A, x)
-            new += self._b[..., None] * r[:, None]
+            new += self._b3 * r[:, None]
             if not folded:
-                new += self._w[..., None] * u_pred[:, None]
-            if all_free:
-                self.x = x = new
-            else:
+                new += self._w3 * u_pred[:, None]
+            self.x = new
+        else:
+            x = x.copy()  # a new state: u and u̇ stay views of the old one
+            if free.any():
+                self._build(free, rho, folded)
+                new = np.matmul(self._A, x)
+                new += self._b3 * r[:, None]
+                if not folded:
+                    new += self._w3 * u_pred[:, None]
                 x[free] = new[free]
-        if not all_free and projected.any():
-            idx = np.flatnonzero(projected)
-            up = (u if folded else u_pred)[idx]
-            x[idx] = self._projected_step(idx, x[idx], r[idx], r_tilde[idx], rho[idx], up)
+            projected = ~free if active is None else active & ~free
+            if projected.any():
+                idx = np.flatnonzero(projected)
+                up = (u if folded else u_pred)[idx]
+                x[idx] = self._projected_step(idx, x[idx], r[idx], r_tilde[idx], rho[idx], up)
+            self.x = x
         self.rho = rho
         self.r_tilde = r_tilde
         return u, u_dot

@@ -102,9 +102,9 @@ def test_back_and_forward_step_one_frame_and_play_returns_to_the_present():
 
 @pytest.mark.parametrize("robot", ["paper-arm", "panda"])
 def test_the_history_keeps_30_s_within_its_memory_bound(robot):
-    """After 40 s: 30 s can be rewound, at most 30 / 1 + 2 snapshots are kept, and the history holds under 5 MB."""
+    """After 31.5 s: 30 s can be rewound, at most 30 / 1 + 2 snapshots are kept, and the history holds under 5 MB."""
     loop = headless(mode="sinusoid", robot=robot)
-    run(loop, 40.0)
+    run(loop, 31.5)
     history = loop.rewind.history
     print(f"{robot}: history {history.memory_bytes() / 1e6:.2f} MB, {len(history._forks)} snapshots")
     assert history.span_s == pytest.approx(HISTORY_S, abs=0.05)

@@ -6,6 +6,7 @@ raise ``Invalid`` too (or a ``ValueError`` carrying ``name`` and ``expected``).
 """
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -92,11 +93,16 @@ def _coerce(key: str, tp, value):
     raise Invalid(key, f"unsupported type {tp!r}")  # pragma: no cover
 
 
+@functools.cache
+def schema(cls) -> tuple[dict, dict]:
+    """(type hints, fields by name) of a dataclass: resolved once per class (a sweep builds 1e5 scenarios)."""
+    return typing.get_type_hints(cls), {f.name: f for f in dataclasses.fields(cls)}
+
+
 def build(cls, data, prefix: str = ""):
     if not isinstance(data, dict):
         raise Invalid(prefix or "<top>", f"expected a mapping, got {quoted(data)}")
-    hints = typing.get_type_hints(cls)
-    names = {f.name: f for f in dataclasses.fields(cls)}
+    hints, names = schema(cls)
     for key in data:
         if key not in names:
             dotted = f"{prefix}.{key}" if prefix else str(key)
@@ -134,10 +140,19 @@ def parse_override(text: str) -> tuple[str, object]:
     return key, value
 
 
-def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+#: an override: 'KEY=VALUE' text as --set gives it, or (key, value) already parsed (a sweep's axis value)
+Override = typing.Union[str, tuple]
+
+
+def override_pair(item: Override) -> tuple[str, object]:
+    """(key, value) of an override; text is parsed (``parse_override``), a pair is taken as it is."""
+    return item if isinstance(item, tuple) else parse_override(item)
+
+
+def apply_overrides(raw: dict, overrides: list[Override]) -> dict:
     out = _deep_copy(raw)
-    for text in overrides:
-        key, value = parse_override(text)
+    for item in overrides:
+        key, value = override_pair(item)
         parts = key.split(".")
         node = out
         for part in parts[:-1]:

@@ -48,13 +48,14 @@ DELAY_RATE = 0.5  # [s of delay per simulated s] a delay slider's change is ramp
 class SimulationLoop:
     """Owns the Simulation; run() in its own thread."""
 
-    def __init__(self, settings: Settings, inbox: Inbox, view=None):
+    def __init__(self, settings: Settings, inbox: Inbox, view=None, clock=time.perf_counter):
+        self._clock = clock  # [s] the wall clock the run follows (a test may pass a controllable one)
         self.settings = settings
         self.inbox = inbox
         self.view = view or NullView()
         self.paused = False
         self.halted_reason = ""  # non-empty: diverged or raised; waits for Reset or a new task
-        self.pace = Pace()  # simulated time against the wall clock, and the real-time factor
+        self.pace = Pace(clock)  # simulated time against the wall clock, and the real-time factor
         self.window_s = 10.0  # [s] the plot window
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -127,7 +128,7 @@ class SimulationLoop:
         if values:
             old = self.settings
             if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
-                self.anchor(self.target_time(time.perf_counter()) if not self.paused else None)
+                self.anchor(self.target_time(self._clock()) if not self.paused else None)
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
@@ -229,13 +230,13 @@ class SimulationLoop:
         self.apply_pending()
         if not self.paused:
             steps = self.pace.due_steps(self.sim.t, self.sim.dt, self.settings.speed)
-            budget = time.perf_counter() + 0.5 / SCENE_HZ
+            budget = self._clock() + 0.5 / SCENE_HZ
             while steps > 0 and not self.paused:
                 chunk = min(steps, 10)
                 done = self.guarded_steps(chunk)
                 steps -= done
                 self.sample_plots()
-                if done < chunk or time.perf_counter() > budget:
+                if done < chunk or self._clock() > budget:
                     break
             self.pace.measure(self.sim.t, self.settings.speed)
         self.ticks += 1
@@ -244,7 +245,7 @@ class SimulationLoop:
     _next_scene = _next_plot = _next_status = 0.0
 
     def publish(self, force: bool = False) -> None:
-        now = time.perf_counter()
+        now = self._clock()
         if force or now >= self._next_scene:
             self._next_scene = now + 1.0 / SCENE_HZ
             if not self.halted_reason:  # once halted, the last good state stays on screen
@@ -270,14 +271,14 @@ class SimulationLoop:
 
     def run(self) -> None:
         while not self._stop.is_set():
-            t0 = time.perf_counter()
+            t0 = self._clock()
             try:
                 self.tick()
             except Exception as exc:  # noqa: BLE001 - never let the thread die
                 self.errors += 1
                 log.error("dashboard loop raised:\n%s", traceback.format_exc())
                 self.halt(f"the dashboard loop raised {type(exc).__name__}: {exc}")
-            wait = TICK_S - (time.perf_counter() - t0)
+            wait = TICK_S - (self._clock() - t0)
             if wait > 0:
                 self.inbox.wake.wait(wait)
                 self.inbox.wake.clear()

@@ -43,7 +43,8 @@ class Pace:
     """Explicit state: where simulated time was anchored to the wall clock, the meter, the factor
     measured and whether the run is behind."""
 
-    def __init__(self):
+    def __init__(self, clock=time.perf_counter):
+        self.clock = clock  # [s] the wall clock (a test may pass a controllable one)
         self.meter = RealTimeMeter()
         self.real_time_factor = 1.0  # measured over the last second, relative to the speed
         self.behind = False
@@ -51,7 +52,7 @@ class Pace:
 
     def anchor(self, sim_t: float) -> None:
         """Simulated time follows the wall clock from now on, starting at ``sim_t`` [s]."""
-        self.wall0, self.sim0 = time.perf_counter(), sim_t
+        self.wall0, self.sim0 = self.clock(), sim_t
         self.meter.restart()
         self.real_time_factor = 1.0
 
@@ -61,7 +62,7 @@ class Pace:
 
     def due_steps(self, sim_t: float, dt: float, speed: float) -> int:
         """Periods due now; over ``MAX_LAG_S`` (× speed) behind, the lost time is dropped and said."""
-        now = time.perf_counter()
+        now = self.clock()
         lag = self.target(now, speed) - sim_t
         if lag > MAX_LAG_S * max(1.0, speed):
             self.behind = True
@@ -70,6 +71,6 @@ class Pace:
         return int(lag / dt)
 
     def measure(self, sim_t: float, speed: float) -> None:
-        factor = self.meter.add(time.perf_counter(), sim_t, speed)
+        factor = self.meter.add(self.clock(), sim_t, speed)
         if factor is not None:
             self.real_time_factor, self.behind = factor, factor < RTF_WARN

@@ -38,6 +38,7 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
     if keep:
         check_run_size(steps, n, sim.dt, B)
         arrays = {name: np.empty((steps, B, n)) for name in TRAJECTORY_FIELDS}
+        rows = tuple(arrays.items())  # (name, destination), bound once: the loop below is the hot path
     else:
         sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
     wall0 = time.perf_counter()
@@ -48,8 +49,8 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
         if on_step is not None:
             on_step()
         if keep:
-            for name in TRAJECTORY_FIELDS:
-                arrays[name][p] = last[name]
+            for name, dest in rows:
+                dest[p] = last[name]
         else:
             act = sim.active[:, None]
             e = last["q"] - last["qd"]
@@ -87,11 +88,16 @@ def run_batch(scenarios: list[Scenario], record_trajectory: bool = True,
     robots = {} if robots is None else robots
     results: list[RunResult | None] = [None] * len(scenarios)
     for idx in group_batches(scenarios):
-        group = [scenarios[i] for i in idx]
-        robot = load_scenario_robot(group[0], robots)
-        sim = BatchSimulation(group, robot, tracking_source(robot))
-        steps = int(round(group[0].duration / sim.dt))
-        for i, res in zip(idx, record(sim, steps, record_trajectory)):
+        for i, res in zip(idx, run_group([scenarios[i] for i in idx], record_trajectory, robots)):
             results[i] = res
     return results
+
+
+def run_group(group: list[Scenario], record_trajectory: bool = True,
+              robots: dict[tuple, Robot] | None = None) -> list[RunResult]:
+    """One batch: scenarios already grouped (one ``batch_key``, as ``group_batches`` gives them) in lockstep."""
+    robot = load_scenario_robot(group[0], robots)
+    sim = BatchSimulation(group, robot, tracking_source(robot))
+    steps = int(round(group[0].duration / sim.dt))
+    return record(sim, steps, record_trajectory)
 

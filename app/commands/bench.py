@@ -8,6 +8,7 @@ the relative difference of every metric against the 0.5 % target.
 from __future__ import annotations
 
 import dataclasses
+import json
 import platform
 import time
 
@@ -17,14 +18,15 @@ import pinocchio as pin
 from app.analysis.summary import summarize
 from app.config import for_robot, load_scenario
 from app.sim import run_scenario
-from controllers import ControlInput, ControllerConfig, L1Controller
+from controllers import ControllerConfig, L1Batch
 from robots import Plant, load_robot
 
 from .bench_batch import batched_bench, format_batched
 from .bench_controllers import controllers_bench, format_controllers
 from .bench_sweep import format_sweep, sweep_bench
-from .paper_numbers import PAPER
+from app.outputs.paper_numbers import PAPER
 
+NAME = "bench"
 ACCURACY_TARGET = 0.005
 #: the paper's published value of a default-step metric, printed beside ours
 PAPER_METRICS = {("sinusoid", "max_rms_error"): PAPER.sinusoid_rms_rad,
@@ -97,11 +99,11 @@ def _component_times() -> dict:
         aba_by_robot[name] = 1e6 * (time.perf_counter() - t0) / n
     robot = load_robot("paper-arm")
     tau = np.zeros(3)
-    ctrl = L1Controller(ControllerConfig(), 3, 0.001)
-    inp = ControlInput(np.array([0.1, -0.2, 0.05]))
+    ctrl = L1Batch([ControllerConfig()], 3, 0.001)
+    r = np.array([[0.1, -0.2, 0.05]])
     t0 = time.perf_counter()
     for _ in range(n):
-        ctrl.step(inp)
+        ctrl.step(r)
     c = (time.perf_counter() - t0) / n
     plant = Plant(robot, [0.3, 0.4, 0.5])
     plant.set_servo(5.0, 5.0)
@@ -151,3 +153,19 @@ def format_bench(b: dict) -> str:
     lines.append(format_controllers(b["controllers"]))
     lines.append(format_sweep(b["sweep"]))
     return "\n".join(lines)
+
+
+def register(sub) -> None:
+    bench = sub.add_parser(NAME, help="real-time factors, time per step, accuracy against a quarter step")
+    bench.add_argument("--json", action="store_true")
+    bench.add_argument("--quick", action="store_true", help="shorter runs (for smoke tests)")
+    bench.set_defaults(handler=main)
+
+
+def main(args) -> int:
+    from app.dashboard.bench import dashboard_bench, format_dashboard  # viser only for the bench's last section
+
+    result = run_bench(quick=args.quick)
+    result["dashboard"] = dashboard_bench(seconds=2.0 if args.quick else 10.0)  # the live run's real-time factor
+    print(json.dumps(result) if args.json else format_bench(result) + "\n" + format_dashboard(result["dashboard"]))
+    return 0
