@@ -13,7 +13,7 @@ def _same(a, b) -> list[str]:
     """The state arrays that differ between two runs (empty: bit for bit the same)."""
     sa, sb = _state(a), _state(b)
     assert sa.keys() == sb.keys()
-    return [k for k in sa if not np.array_equal(sa[k], sb[k])]
+    return [k for k in sa if not np.array_equal(sa[k], sb[k], equal_nan=sa[k].dtype.kind == "f")]
 
 
 def _script(loop, until_s: float) -> None:
@@ -110,3 +110,21 @@ def test_the_history_keeps_30_s_within_its_memory_bound(robot):
     assert history.span_s == pytest.approx(HISTORY_S, abs=0.05)
     assert len(history._forks) <= HISTORY_S / SNAPSHOT_S + 2
     assert history.memory_bytes() < 5e6
+
+
+@pytest.mark.parametrize("kind, gains", [("l1", {"log10_gamma": 3.0}), ("l1-pc", {"omega_c": 20.0}),
+                                         ("mrac", {"log10_gamma": 4.0}), ("slotine-li", {"k_d": 8.0})])
+def test_a_fork_retuned_alike_goes_on_bit_for_bit_as_the_original(kind, gains):
+    """A snapshot (Simulation.fork) and the live run, both retuned alike and stepped 0.5 s, stay bit for bit
+    equal (a fork whose controller kept copies of views of its own arrays drifted after a retune)."""
+    from app.dashboard.live_changes import apply_controller
+
+    loop = headless(mode="sinusoid", noise=0.05, controller_type=kind, log10_gamma=4.0)
+    run(loop, 2.0)
+    fork = loop.sim.fork()
+    new = loop.settings.controller.with_(**gains)
+    for sim in (loop.sim, fork):
+        apply_controller(sim, new, loop.settings.controller, "paper-arm")
+        for _ in range(500):
+            sim.step()
+    assert loop.sim.status == "ok" and _same(loop.sim, fork) == []

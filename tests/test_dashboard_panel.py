@@ -118,3 +118,19 @@ def test_save_and_download_save_at_once_and_their_note_closes_itself(dash):
             assert note["props"]["auto_close_seconds"] is not None and note["props"]["auto_close_seconds"] <= 5.0
     finally:
         c.close()
+
+
+def test_h_hides_both_side_panels_and_brings_them_back(dash):
+    """The H command minimizes the control panel and the plots panel (two collapse messages), and again
+    expands both."""
+    c = ViserTestClient(dash.port)
+    try:
+        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+        for collapsed in (True, False):
+            c.messages.clear()
+            dash.toggle_panels()
+            assert dash.panels_hidden is collapsed
+            c.until(lambda m: sum(1 for x in c.messages if x.get("type") == "GuiSetPanelCollapsedMessage"
+                                  and x.get("collapsed") is collapsed) >= 2)
+    finally:
+        c.close()
