@@ -50,7 +50,7 @@ def _switches_in_slow_drag(loop: SimulationLoop) -> int:
     p0, n0 = sim.wrist_position().copy(), len(sim.supervisor.log)
     for k in range(1500):  # 15 s at 1 cm/s
         sim.task.set_wrist(p0 + np.array([0.0, 0.01 * k * 0.01, 0.0]))
-        loop._guarded_steps(10)
+        loop.guarded_steps(10)
     return len(sim.supervisor.log) - n0
 
 
@@ -93,7 +93,7 @@ def test_reset_while_paused_stays_paused_and_after_a_halt_runs():
     loop.inbox.command("reset")
     loop.apply_pending()
     assert loop.sim.t == 0.0 and loop.paused
-    loop._halt("diverged at t = 1.000 s: test")
+    loop.halt("diverged at t = 1.000 s: test")
     loop.inbox.command("reset")
     loop.apply_pending()
     assert loop.sim.t == 0.0 and not loop.paused and not loop.halted_reason
@@ -116,6 +116,54 @@ def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
     for _ in range(200):
         if loop.halted_reason:
             break
-        loop._guarded_steps(500)
+        loop.guarded_steps(500)
     row = loop.status_lines()[2]
     assert row.startswith("⚠ HALTED: diverged at t = ") and "rad exceeds" not in row and len(row) < 60, row
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_push_moves_the_arm_in_every_task_and_the_controller_recovers(mode):
+    """A push (the stated pulse at the end effector) moves the arm away from an identical unpushed run by
+    more than 0.05 rad, is drawn while it lasts, and 3 s later the runs agree within a tenth of that peak."""
+    from app.dashboard.push import PUSH_S
+
+    pushed, alone = headless(mode=mode), headless(mode=mode)
+    run(pushed, 5.0)
+    run(alone, 5.0)
+    pushed.inbox.command("push")
+    pushed.apply_pending()
+    assert pushed.snapshot().push is not None and np.linalg.norm(pushed.snapshot().push) > 0
+    gaps = []
+    for _ in range(60):
+        run(pushed, 0.05)
+        run(alone, 0.05)
+        gaps.append(float(np.max(np.abs(pushed.sim.plant.q - alone.sim.plant.q))))
+    assert pushed.snapshot().push is None  # the pulse ended after PUSH_S
+    assert max(gaps) > 0.05 and gaps[-1] < 0.1 * max(gaps), (max(gaps), gaps[-1])
+    assert int(np.argmax(gaps)) * 0.05 < PUSH_S + 0.5
+    assert pushed.sim.status == "ok"
+
+
+def test_running_rms_since_reset_reads_the_ghost_against_the_main_run():
+    """Sinusoid, an l1 ghost at Γ = 1e3 beside the main l1 at 1e5: the running RMS of q − qd per joint is the
+    RMS of every period since Reset (checked against the records stepped alike), the ghost's is larger, and
+    Reset starts both again."""
+    from app.dashboard.running_rms import rms_text
+
+    loop = headless(mode="sinusoid")
+    loop.inbox.put("ghost.on", True)
+    loop.inbox.put("ghost.controller", loop.ghost.settings.controller.with_(controller_type="l1", log10_gamma=3.0))
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    twin = loop.sim.fork()
+    errors = []
+    for _ in range(10000):
+        twin.step()
+        errors.append(twin.last.q - twin.last.qd)
+    run(loop, 10.0)
+    np.testing.assert_allclose(loop.rms.value, np.sqrt(np.mean(np.square(errors), axis=0)), rtol=1e-12)
+    assert np.max(loop.ghost.rms.value) > 1.5 * np.max(loop.rms.value)
+    assert rms_text(loop.rms, loop.ghost.rms).count("·") == 1
+    loop.inbox.command("reset")
+    loop.apply_pending()
+    assert loop.rms.value is None and loop.ghost.rms.value is None

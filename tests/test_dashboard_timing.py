@@ -11,9 +11,9 @@ import threading
 import pytest
 
 from app.dashboard.inbox import Inbox
-from app.dashboard.loop import MAX_LAG_S, TICK_S, SimulationLoop
+from app.dashboard.loop import TICK_S, SimulationLoop
 from app.dashboard.settings import Settings
-from app.dashboard.rtf import RTF_WARN
+from app.dashboard.rtf import MAX_LAG_S, RTF_WARN
 
 
 class FakeClock:

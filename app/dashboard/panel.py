@@ -10,11 +10,15 @@ import html
 
 from robots import robot_names
 
-from .allowed_values import CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, choose, clamp, flag
+from .allowed_values import (CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, choose, clamp,
+                             clamp_number, flag)
 from .controller_folder import ControllerFolder
 from .ghost_panel import GhostPanel
 from .help import HELP_MD
-from .settings import Settings
+from .history import HISTORY_S
+from .plot_buffer import PLOT_SAMPLE_S
+from .push import PUSH_N, PUSH_S
+from .settings import REBUILD, Settings
 from .plot_buffer import WINDOWS_S
 from .widget_value import take_value
 
@@ -26,6 +30,12 @@ def _from_server(event) -> bool:
     """viser calls update callbacks synchronously when the server itself assigns a value (echoes of
     settings already in force, corrections): those must not be handed over again."""
     return event.client is None
+
+
+def push_hint() -> str:
+    forces = ", ".join(f"{robot} {n:g} N" for robot, n in PUSH_N.items())
+    return (f"A force pulse at the end effector for {PUSH_S:g} s, horizontal and sideways ({forces}); the "
+            "controller is not told: the plots show its recovery")
 
 
 def status_html(lines: list[str]) -> str:
@@ -53,8 +63,14 @@ class Panel:
             self.play = gui.add_button("❚❚ Pause")
             self.step = gui.add_button("Step (one period)")
             self.reset = gui.add_button("Reset")
+            self.push = gui.add_button("Push (p)", hint=push_hint())
             self._add("speed", gui.add_dropdown("Speed", options=list(SPEED_LABELS.values()),
                                                 initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
+            self.rewind = gui.add_slider("Rewind [s]", min=-HISTORY_S, max=0.0, step=PLOT_SAMPLE_S, initial_value=0.0,
+                                         hint="Pauses and shows the run that many seconds ago (← / → step 20 ms)")
+            self.branch = gui.add_button("Branch from here", hint="Resume from the instant shown (change a setting "
+                                         "first); the original run goes on as the ghost")
+            self.history_note = gui.add_markdown("")
         with gui.add_folder("Task and robot"):
             self._add("mode", gui.add_dropdown("Task", options=[MODE_LABELS[m] for m in MODES],
                                                initial_value=MODE_LABELS[settings.mode]), MODE_LABELS[settings.mode])
@@ -117,8 +133,19 @@ class Panel:
         for key, handle in self.handles.items():
             self._wire_value(key, handle)
         self._wire_value("attached", self.attached)
-        for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset")):
+        for button, command in ((self.play, "toggle"), (self.step, "step"), (self.reset, "reset"), (self.push, "push")):
             button.on_click(lambda _, c=command: self.inbox.command(c))
+
+        @self.rewind.on_update
+        def _(event) -> None:
+            if _from_server(event):
+                return
+            try:
+                offset = min(0.0, max(-HISTORY_S, clamp_number("rewind", event.target.value)))
+            except RefusedValue as exc:
+                self._refused(event, str(exc))
+                return
+            self.inbox.command(f"scrub:{offset}")
 
     def _validate(self, key, raw):
         """(the settings value, the widget value) for a raw widget value; RefusedValue if refused."""
@@ -144,6 +171,8 @@ class Panel:
             taken = take_value(event, self.good, key, lambda raw: self._validate(key, raw), self._refused)
             if taken is None:
                 return
+            if key in REBUILD:  # a rebuild takes seconds (meshes): say so at once
+                self.set_status([f"loading {taken[1]}…", "", ""])
             self.inbox.put(key, taken[0])
 
     def _refused(self, event, message: str) -> None:
@@ -176,6 +205,17 @@ class Panel:
         self.ghost.set_robot(s.robot)
         self.switching.visible = s.mode in ("drag", "switching")
         self.attached.visible = s.mode == "drag"
+
+    def history_shown(self, offset_s: float, span_s: float, paused: bool) -> None:
+        """The rewind slider on the instant shown; the note says how far back one can go."""
+        if self.rewind.value != round(offset_s, 3):
+            self.rewind.value = round(offset_s, 3)
+        self.branch.visible = paused and offset_s < 0.0
+        text = (f"Rewound {-offset_s:.2f} s: ← / → step, *Branch from here* resumes from this instant, ▶ returns "
+                f"to now." if offset_s < 0.0 else f"History: the last {span_s:.0f} s (pause, then ← or the slider)."
+                if paused else "")
+        if self.history_note.content != text:
+            self.history_note.content = text
 
     def set_attached(self, attached: bool) -> None:
         self.good["attached"] = attached

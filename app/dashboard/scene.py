@@ -13,8 +13,11 @@ from .arm_visual import GhostArm, load_arm, remove_arm
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
+FLOOR_RGB = (150, 160, 175)  # a blue-grey
+CAMERA_REACHES = 3.2  # the camera's distance from the arm's middle, in reaches: the whole reach sphere in view
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
-ORANGE, RED, BLUE = (240, 160, 30), (220, 30, 30), (40, 120, 230)
+ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
+PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
 
 
 def reach_of(robot) -> float:
@@ -36,7 +39,7 @@ def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, 
     side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
     look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
     direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
-    pos = look + 3.2 * reach * direction / np.linalg.norm(direction)  # the whole reach sphere between the panels
+    pos = look + CAMERA_REACHES * reach * direction / np.linalg.norm(direction)
     return tuple(pos.tolist()), tuple(look.tolist())
 
 
@@ -59,6 +62,9 @@ class SceneView:
         self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
                                             head_radius=0.01, head_length=0.02, visible=False)
         self.force_label = scene.add_label("/force_label", "", visible=False, font_screen_scale=0.9)
+        self.push_arrow = scene.add_arrows("/push", points=np.zeros((1, 2, 3)), colors=MAGENTA, shaft_radius=0.006,
+                                           head_radius=0.016, head_length=0.03, visible=False)
+        self.push_label = scene.add_label("/push_label", "", visible=False, font_screen_scale=0.9)
         self.ee_trail = scene.add_line_segments("/trail/ee", points=np.zeros((1, 2, 3)), colors=BLUE,
                                                 thickness=2.0, thickness_units="screen")
         self.wrist_trail = scene.add_line_segments("/trail/wrist", points=np.zeros((1, 2, 3)), colors=ORANGE,
@@ -76,14 +82,19 @@ class SceneView:
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
             if self._grid is not None:
                 self._grid.remove()
+            # a tinted floor: a white arm (the panda) stands out from it, as from the white background
             self._grid = self.server.scene.add_grid("/floor", width=4 * reach, height=4 * reach,
-                                                    cell_size=reach / 5, position=(0.0, 0.0, floor_z))
+                                                    cell_size=reach / 5, position=(0.0, 0.0, floor_z),
+                                                    plane_color=FLOOR_RGB, plane_opacity=0.45)
             # bigger than any end-effector sphere of the catalog, so that it shows around it at rest
             self.wrist_ball.radius = max(0.045, 0.07 * reach)
             self._gizmo_scale = 0.45 * reach
             self.force_arrow.shaft_radius = 0.008 * reach
             self.force_arrow.head_radius = 0.02 * reach
             self.force_arrow.head_length = 0.04 * reach
+            self.push_arrow.shaft_radius = 0.012 * reach
+            self.push_arrow.head_radius = 0.03 * reach
+            self.push_arrow.head_length = 0.06 * reach
             # the wrist may be dragged anywhere within this box [m] (clamped on the server)
             self.wrist_box = (np.array([-1.5 * reach, -1.5 * reach, floor_z]),
                               np.array([1.5 * reach, 1.5 * reach, 2.0 * reach]))
@@ -145,9 +156,20 @@ class SceneView:
         self._vis = None
 
     # -- per frame --------------------------------------------------------------------------
-    def draw(self, snap, now: float) -> None:
+    def draw(self, snap, now: float, trail: list | None = None) -> None:
+        """Draw ``snap``; ``trail`` (snapshots up to it, oldest first): a rewound instant's trails."""
         if self._vis is None:
             return
+        if trail is not None:  # rewound: the trails as they were then
+            stride = max(1, len(trail) // TRAIL_POINTS)
+            kept = trail[::-1][::stride][::-1]
+            self._ee_trail = deque((np.array(s.p_ee, dtype=np.float32) for s in kept), maxlen=TRAIL_POINTS)
+            self._wrist_trail = deque((np.array(s.p_wrist, dtype=np.float32) for s in kept
+                                       if s.p_wrist is not None), maxlen=TRAIL_POINTS)
+            self._next_trail = now + 1.0 / TRAIL_HZ
+            with self.server.atomic():
+                self.ee_trail.points = _segments(self._ee_trail)
+                self.wrist_trail.points = _segments(self._wrist_trail)
         trails = now >= self._next_trail
         if trails:
             self._next_trail = now + 1.0 / TRAIL_HZ
@@ -155,6 +177,7 @@ class SceneView:
         with self.server.atomic():
             self._vis.display(snap.q_pin)
             self.ghost_arm.draw(snap.ghost_q_pin)
+            self._draw_push(snap)
             if trails:
                 self.ee_trail.points = _segments(self._ee_trail)
             if snap.p_wrist is None:
@@ -166,6 +189,19 @@ class SceneView:
                 self._wrist_trail.append(np.array(snap.p_wrist, dtype=np.float32))
                 self.wrist_trail.points = _segments(self._wrist_trail)
             self._draw_force(snap)
+
+    def _draw_push(self, snap) -> None:
+        """The push under way: an arrow pointing into the end effector along the force, labelled."""
+        shown = snap.push is not None
+        if self.push_arrow.visible != shown:
+            self.push_arrow.visible = self.push_label.visible = shown
+        if not shown:
+            return
+        f = np.asarray(snap.push, dtype=float)
+        tail = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach
+        self.push_arrow.points = np.array([[tail, snap.p_ee]], dtype=np.float32)
+        self.push_label.position = tuple(tail)
+        self.push_label.text = f"push {np.linalg.norm(f):.0f} N"
 
     def _draw_force(self, snap) -> None:
         f = np.asarray(snap.force, dtype=float)
