@@ -81,11 +81,6 @@ class L1Batch:
             self._derive(k, c)
         self.reset(np.zeros((self.B, self.n)))
 
-    def __setstate__(self, state: dict) -> None:
-        """A copy (``Simulation.fork``'s deepcopy) makes the (B, 5, 1) views arrays of their own: view again."""
-        self.__dict__.update(state)
-        self._b3, self._w3 = self._b[..., None], self._w[..., None]
-
     # -- parameters -----------------------------------------------------------------------------
     def _derive(self, k: int, c: ControllerConfig) -> None:
         self._gp[k] = c.gamma * c.p

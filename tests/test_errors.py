@@ -21,7 +21,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: raised and converted inside the app: argparse turns ArgumentTypeError into ``_Parser.error`` →
 #: UsageError; ``parse_yaml`` turns its loader's refusals into ScenarioError; SIGTERM is raised as
 #: ``cli.Terminated`` (an interrupt, so every cleanup path runs) and ``cli.main`` returns 143
-CONVERTED = {argparse.ArgumentTypeError, safe_yaml._Refused, cli.Terminated}
+# converted where they are caught; AttributeError is __getattr__'s protocol (app/dashboard/push.py)
+CONVERTED = {argparse.ArgumentTypeError, safe_yaml._Refused, cli.Terminated, AttributeError}
 
 
 def _raised_classes():

@@ -25,6 +25,7 @@ from typing import Callable
 
 import numpy as np
 
+from app.errors import AppError
 from app.sim import Simulation
 
 from .plot_buffer import PLOT_SAMPLE_S, Snapshot
@@ -117,7 +118,7 @@ class History:
         """(a new Simulation in the exact state of period ``k``, the settings in force there)."""
         base = next((f for f in reversed(self._forks) if f.sim.k <= k), None)
         if base is None:
-            raise ValueError(f"history: expected a period at or after {self._forks[0].sim.k}, got {k}")
+            raise AppError(f"history: expected a period at or after {self._forks[0].sim.k}, got {k}")
         sim, settings = base.sim.fork(), base.settings
         pending = [i for i in self._inputs if i.seq >= base.seq and i.k < k]
         at = 0
