@@ -58,9 +58,10 @@ def test_q_and_u_plots_are_fully_visible_without_scrolling_at_1440x900(browser_p
     app, page = browser_page
     time.sleep(2.0)
     for title in ("q (solid) and qd (dashed) [rad]", "adaptive torque u [N m]"):
-        box = page.get_by_text(title, exact=True).locator("xpath=ancestor::div[contains(@class,'uplot')][1]") \
-            .bounding_box()
-        assert box is not None, title
+        chart = page.locator("div.uplot").filter(has=page.get_by_text(title, exact=True)).first
+        boxes = []  # the chart is redrawn with each plot update: read its box between two redraws
+        assert wait_for(lambda: boxes.append(chart.bounding_box(timeout=2000)) or boxes[-1] is not None, timeout=20), title
+        box = boxes[-1]
         assert box["y"] >= 0 and box["y"] + box["height"] <= 900 and box["x"] + box["width"] <= 1440, (title, box)
         assert box["height"] > 150
     view = page.locator('canvas[data-engine^="three.js"]').bounding_box()

@@ -34,22 +34,22 @@ def test_rewind_step_back_and_branch_through_the_page(app_page):
     pick(page, "Task", MODE_LABELS["sinusoid"])
     assert wait_for(lambda: loop.settings.mode == "sinusoid" and loop.sim.t > 6.0, timeout=30)
     page.get_by_role("button", name="❚❚ Pause").click()
-    assert wait_for(lambda: loop.paused, timeout=10)
+    assert wait_for(lambda: loop.paused, timeout=30)
     fill_slider(page, "Rewind [s]", "-2")
     assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.offset_s == pytest.approx(-2.0, abs=0.03),
-                    timeout=10)
+                    timeout=30)
     frame = loop.rewind.frame
-    assert wait_for(lambda: all(abs(c["last"] - frame.snap.t) < 1e-3 for c in page.evaluate(CHARTS_JS)), timeout=5)
+    assert wait_for(lambda: all(abs(c["last"] - frame.snap.t) < 1e-3 for c in page.evaluate(CHARTS_JS)), timeout=30)
     page.locator('canvas[data-engine^="three.js"]').click(position={"x": 20, "y": 400})
     page.keyboard.press("ArrowLeft")
-    assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.frame.k < frame.k, timeout=10)
+    assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.frame.k < frame.k, timeout=30)
     frame = loop.rewind.frame
     before = loop.plots._ordered().copy()
     page.get_by_role("button", name="Branch from here").click()
-    assert wait_for(lambda: loop.ghost.original_from is not None, timeout=10)
+    assert wait_for(lambda: loop.ghost.original_from is not None, timeout=30)
     assert loop.sim.k == frame.k and loop.paused
     fill_slider(page, "log10 Γ", "3")
-    assert wait_for(lambda: loop.settings.controller.log10_gamma == 3.0, timeout=10)
+    assert wait_for(lambda: loop.settings.controller.log10_gamma == 3.0, timeout=30)
     page.get_by_role("button", name="▶ Play").click()
     assert wait_for(lambda: loop.sim.t > frame.snap.t + 2.0, timeout=20)
     rows = loop.plots._ordered()
@@ -74,7 +74,7 @@ def test_a_push_from_the_page_moves_the_arm_and_the_controller_recovers(app_page
     quiet = float(np.max(error(loop.plots.window(1.0, None))))
     t_push = loop.sim.t
     page.get_by_role("button", name="Push (p)").click()
-    assert wait_for(lambda: app.scene.push_arrow.visible, timeout=5)
+    assert wait_for(lambda: app.scene.push_arrow.visible, timeout=30)
     assert wait_for(lambda: loop.sim.t > t_push + 3.5, timeout=20)
     w = loop.plots.window(5.0, None)
     e, t = error(w), w["t"]

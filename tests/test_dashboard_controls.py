@@ -67,7 +67,8 @@ def test_speed_choices_set_the_clock_rate(dash):
 
 
 def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash):
-    """space, r and → are registered commands (viser add_command); triggering them pauses, steps, resets."""
+    """space, r and → are registered commands (viser add_command); triggering them pauses, steps, resets
+    (a Reset while paused stays paused: issue 21 item 8)."""
     c = ViserTestClient(dash.port)
     try:
         c.until(lambda m: m.get("type") == "ReplayDoneMessage")
@@ -79,7 +80,7 @@ def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash):
         c.send({"type": "CommandTriggerMessage", "uuid": cmds["arrowright"]})
         assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t + 0.001))
         c.send({"type": "CommandTriggerMessage", "uuid": cmds["R"]})
-        assert wait_for(lambda: not dash.loop.paused and dash.loop.sim.t < t)
+        assert wait_for(lambda: dash.loop.paused and dash.loop.sim.t < t, timeout=30)
     finally:
         c.close()
 
@@ -150,8 +151,11 @@ def test_live_log_is_bounded_in_drag_mode():
     import tracemalloc
 
     loop = headless()
-    run(loop, 32.0)  # past the 4 s initialisation, the plot ring (30 s) full
+    # traced from the start: the history (app/dashboard/history.py) replaces a snapshot every second, and a
+    # replacement of an object allocated before tracing would count as growth; its own bound is tested in
+    # tests/test_dashboard_history.py
     tracemalloc.start()
+    run(loop, 32.0)  # past the 4 s initialisation, the plot ring and the history (30 s each) full
     before = tracemalloc.take_snapshot()
     run(loop, 20.0)  # 20 000 periods: a record kept per period would be megabytes
     grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(before, "filename") if s.size_diff > 0)
