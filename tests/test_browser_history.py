@@ -38,8 +38,14 @@ def test_rewind_step_back_and_branch_through_the_page(app_page):
     fill_slider(page, "Rewind [s]", "-2")
     assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.offset_s == pytest.approx(-2.0, abs=0.03),
                     timeout=30)
+    # the charts end at the instant shown, to one control period (the plot ring's sample can be the period
+    # before the frame's snapshot: seen 4.408 against 4.409 s; float32 times) — the loop's frame read at each
+    # poll (a late slider message may still move it by a frame on a busy machine)
+    period = loop.sim.dt
+    assert wait_for(lambda: all(abs(c["last"] - loop.rewind.frame.snap.t) < 1.5 * period
+                                for c in page.evaluate(CHARTS_JS)), timeout=60), \
+        (loop.rewind.frame.snap.t, [c["last"] for c in page.evaluate(CHARTS_JS)])
     frame = loop.rewind.frame
-    assert wait_for(lambda: all(abs(c["last"] - frame.snap.t) < 1e-3 for c in page.evaluate(CHARTS_JS)), timeout=30)
     page.locator('canvas[data-engine^="three.js"]').click(position={"x": 20, "y": 400})
     page.keyboard.press("ArrowLeft")
     assert wait_for(lambda: loop.rewind.frame is not None and loop.rewind.frame.k < frame.k, timeout=30)
