@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from app.dashboard.load_deadline import load_stretch
 from tests.viser_client import wait_for
 
 CHROMIUM = "/usr/bin/chromium"
@@ -33,11 +34,13 @@ def browser_on(app, width: int = 1440, height: int = 900):
     with sync_api.sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path=CHROMIUM, headless=True,
                                                    viewport={"width": width, "height": height}, args=ARGS)
+        # playwright's waits (30 s by default) stretched by the machine's load, as wait_for's are
+        ctx.set_default_timeout(30000 * load_stretch())
         try:
             page = ctx.new_page()
             page.goto(app.url)
-            page.wait_for_selector('canvas[data-engine^="three.js"]', timeout=30000)
-            page.get_by_text("Reset", exact=True).first.wait_for(timeout=30000)
+            page.wait_for_selector('canvas[data-engine^="three.js"]')
+            page.get_by_text("Reset", exact=True).first.wait_for()
             assert wait_for(lambda: len(app.server.get_clients()) > 0, timeout=15)
             yield page
         finally:

@@ -1,8 +1,6 @@
 """The dashboard in a real browser: Debian chromium driven by playwright (never `playwright install`)."""
 
 import re
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -11,33 +9,22 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.settings import Settings
+from tests.browser_session import ARTIFACTS, MARKS, browser_on
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 
-CHROMIUM = "/usr/bin/chromium"
-ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
-pytestmark = [pytest.mark.browser,
-              pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")]
-ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"]
+pytestmark = MARKS
 
 
 @pytest.fixture(scope="module")
 def browser_page():
-    sync_api = pytest.importorskip("playwright.sync_api")
     # the margin's searches cheap (3 s horizon): the page gets its number in seconds (the real ones: README)
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
-    with sync_api.sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path=CHROMIUM, headless=True,
-                                                   viewport={"width": 1440, "height": 900}, args=ARGS)
-        page = ctx.new_page()
-        page.goto(app.url)
-        page.wait_for_selector('canvas[data-engine^="three.js"]', timeout=30000)
-        page.get_by_text("Reset", exact=True).first.wait_for(timeout=30000)
-        assert wait_for(lambda: len(app.server.get_clients()) > 0, timeout=15)
-        yield app, page
-        ctx.close()
-    app.stop()
+    try:
+        with browser_on(app) as page:
+            yield app, page
+    finally:
+        app.stop()
 
 
 def test_page_draws_canvas_and_panel(browser_page):

@@ -1,17 +1,9 @@
-"""The headless viser client of the dashboard tests (app.dashboard.probe_client), a free port, and a poll."""
+"""The headless viser client of the dashboard tests (app.dashboard.probe_client), a free port, and a poll
+whose timeout is counted in expected CPU (app.dashboard.load_deadline), so a busy machine waits longer
+instead of failing a healthy dashboard."""
 
 from __future__ import annotations
 
-import time
-
 from app.dashboard.probe_client import ProbeClient as ViserTestClient  # noqa: F401 - the tests' name for it
 from app.dashboard.probe_client import free_port  # noqa: F401
-
-
-def wait_for(predicate, timeout: float = 10.0, interval: float = 0.05) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(interval)
-    return bool(predicate())
+from app.dashboard.load_deadline import wait_until as wait_for  # noqa: F401 - the tests' name for it

@@ -18,6 +18,8 @@ from websockets.sync.client import connect
 
 from app.errors import AppError
 
+from .load_deadline import LoadScaledDeadline
+
 
 def free_port(host: str = "127.0.0.1") -> int:
     """A TCP port free on ``host`` now (the OS's choice)."""
@@ -30,8 +32,11 @@ class ProbeClient:
     """One websocket connection to a dashboard; keeps every message it received (``messages``)."""
 
     def __init__(self, port: int, origin: str | None = None, host: str = "127.0.0.1", **connect_args):
+        # No keepalive pings from the probe: on a starved machine a pong can take longer than websockets'
+        # 20 s default and the client would close a healthy connection (1011); the server pings on its own.
+        connect_args = {"ping_interval": None, "open_timeout": 10, **connect_args}
         self.ws = connect(f"ws://{host}:{port}", subprotocols=["viser-v" + viser.__version__], max_size=None,
-                          open_timeout=10, origin=origin, **connect_args)
+                          origin=origin, **connect_args)
         self._dctx = zstandard.ZstdDecompressor()
         self.messages: list[dict] = []
         self.bytes_received = 0  # [B] on the wire (compressed frames)
@@ -68,15 +73,18 @@ class ProbeClient:
         return got
 
     def until(self, predicate, timeout: float = 10.0) -> dict:
-        end = time.monotonic() + timeout
+        """The first message (kept or new) for which ``predicate`` holds, waiting ``timeout`` s of expected CPU
+        (a LoadScaledDeadline: longer in wall time on a busy machine); AppError when none comes."""
+        deadline = LoadScaledDeadline(timeout)
         for m in self.messages:
             if predicate(m):
                 return m
-        while time.monotonic() < end:
+        while not deadline.expired():
             for m in self.pump(0.2):
                 if predicate(m):
                     return m
-        raise AppError(f"probe client: expected a matching message within {timeout:g} s, got none")
+        raise AppError(f"probe client: expected a matching message within {timeout:g} s of CPU "
+                       f"({deadline.wall_s:.0f} s wall on this machine's load), got none")
 
     def gui_uuid(self, label: str) -> str:
         m = self.until(lambda m: m.get("type", "").startswith("Gui") and m.get("props", {}).get("label") == label)
