@@ -142,7 +142,8 @@ class L1Batch:
         ``u_pred`` (B, n): the u each predictor sees (None: its own u); ``f_true`` and ``joint`` are
         not read (the reference system's, the model-based laws'). Inactive runs keep their state.
         """
-        check_rows("r", r, self._shape)
+        if r.__class__ is not np.ndarray or r.shape != self._shape:
+            check_rows("r", r, self._shape)
         x = self.x
         r_norm = _max(np.abs(r), axis=1)
         if self._all_running_max:

@@ -90,6 +90,7 @@ class BatchPlant:
         self._plan_key = None
         self._shape = (self.batch_size, nv)
         self._frozen = np.zeros(self.batch_size, dtype=bool)
+        self._reorder = not np.array_equal(robot.pin_index, np.arange(nv))  # Pinocchio's order differs
         self.set_servo(0.0, 0.0)
         self.reset(q, v0)
 
@@ -180,6 +181,15 @@ class BatchPlant:
         """Joint accelerations [rad/s²] of each run's last sub-step, (B, nv) public order (a copy)."""
         return self.robot.to_public(self._a)
 
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q [rad], v [rad/s]), (B, nv) public order, read-only and not copied where the orders agree:
+        ``step`` replaces the plant's arrays and never writes to the ones it has handed out."""
+        if self._reorder:
+            return self.robot.to_public(self._q), self.robot.to_public(self._v)
+        q, v = self._q, self._v
+        q.flags.writeable = v.flags.writeable = False
+        return q, v
+
     @property
     def q_pin(self) -> np.ndarray:
         """Joint positions [rad], (B, nv) Pinocchio order (a copy)."""
@@ -236,50 +246,67 @@ class BatchPlant:
         """External joint torque [N m] per run ((nv,) or (B, nv), e.g. Jᵀ F), held until changed."""
         tau = self._public_rows(tau_public, "external torque")
         self._tau_ext_public = tau.copy()  # public order: added to the feed-forward before it is reordered
-        self._has_ext = bool(tau.any())
+        self._has_ext = True  # adding zeros changes no bit; testing for them costs more than the addition
 
     # -- dynamics ------------------------------------------------------------------------------
     def _schedule(self, dt: float, substeps: int, rows) -> tuple:
         """What a step of (dt, substeps) over ``rows`` needs that changes only with them, the servo
-        or the base motion: h, the ramp's (k + ½) per sub-step, the ABA solver (kept across steps)."""
+        or the base motion: h (a 0-d array: an array operand costs numpy less than a Python float,
+        same bits), the ramp's (k + ½) per sub-step, the ABA solver (kept across steps)."""
         h = dt / substeps
         if self._armature_h != h:
             self._armature, self._armature_h, self._classes = self._armature0 + h * self._D, h, None  # (B, nv)
         if rows is not None:
             classes = self._aba.partition(self._armature[rows], self._gravity[rows])
-            return (h, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
+            return (np.array(h), (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
         if self._classes is None or self._plan_key != (dt, substeps):  # kept until the servo, h or a base acceleration changes
             self._classes = self._aba.partition(self._armature, self._gravity)
-            self._plan = (h, (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(self._classes, self.batch_size))
+            self._plan = (np.array(h), (np.arange(substeps) + 0.5)[:, None, None],
+                          *self._aba.solver(self._classes, self.batch_size))
             self._plan_key = (dt, substeps)
         return self._plan
 
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
         """Advance the runs that are ``active`` (default: all) and not frozen by dt [s] in ``substeps``
         equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc)."""
-        integer = substeps.__class__ is int or (isinstance(substeps, (int, np.integer)) and not isinstance(substeps, bool))
-        if not integer or substeps < 1 or not dt > 0.0:
+        if substeps.__class__ is not int and not (isinstance(substeps, np.integer) and not isinstance(substeps, bool)):
+            substeps = None
+        if substeps is None or substeps < 1 or not dt > 0.0:
             raise RobotError(f"plant step: expected dt > 0 and substeps >= 1, got dt={dt!r}, substeps={substeps!r}")
         if active is None and not self._any_frozen:
             rows = None
+            if self._classes is not None and self._plan_key == (dt, substeps):
+                h, ramp, solve, single = self._plan  # the common case: nothing changed since the last step
+            else:
+                h, ramp, solve, single = self._schedule(dt, substeps, None)
         else:
             run = ~self._frozen if active is None else self._mask(active, "active runs") & ~self._frozen
             if not run.any():
                 return
             rows = None if run.all() else np.flatnonzero(run)
-        h, ramp, solve, single = self._schedule(dt, substeps, rows)
+            h, ramp, solve, single = self._schedule(dt, substeps, rows)
         # the feed-forward at each sub-step's midpoint, ff + (k + ½) h rate, all at once in public
-        # order, then reordered once: (S, B, nv) Pinocchio order
-        ff = self._public_rows(tau_ff, "tau_ff")
+        # order, then reordered once: (S, B, nv) Pinocchio order (a new array either way)
+        shape = self._shape
+        ff = tau_ff if tau_ff.__class__ is np.ndarray and tau_ff.shape == shape and tau_ff.dtype == np.float64 \
+            else self._rows(tau_ff, "tau_ff", self.batch_size)
         if self._has_ext:
             ff = ff + self._tau_ext_public
-        taus = self.robot.to_pin(np.broadcast_to(ff, (substeps, *ff.shape)) if tau_ff_rate is None
-                                 else ff + ramp * (self._public_rows(tau_ff_rate, "tau_ff_rate") * h))
-        q, v, K, D = self._q, self._v, self._K, self._D
-        if rows is not None:
-            q, v, K, D, taus = q[rows], v[rows], K[rows], D[rows], taus[:, rows]
+        if tau_ff_rate is None:
+            taus = np.broadcast_to(ff, (substeps, *shape))
+        else:
+            rate = tau_ff_rate if tau_ff_rate.__class__ is np.ndarray and tau_ff_rate.shape == shape and \
+                tau_ff_rate.dtype == np.float64 else self._rows(tau_ff_rate, "tau_ff_rate", self.batch_size)
+            taus = ff + ramp * (rate * h)
+        if self._reorder:
+            taus = self.robot.to_pin(taus)
+        q, v = self._q, self._v
         if single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
             q, v, K, D, taus = q[0], v[0], self._K0, self._D0, taus[:, 0]
+        elif rows is None:
+            K, D = self._K, self._D
+        else:
+            q, v, K, D, taus = q[rows], v[rows], self._K[rows], self._D[rows], taus[:, rows]
         has_K, has_D = self._has_K, self._has_D
         for tau in taus:
             if has_K:
@@ -291,10 +318,11 @@ class BatchPlant:
             q = q + h * v
         if single:
             q, v, a = q[None], v[None], a[None]
-        if rows is None:
+        if rows is None:  # new arrays: the plant never writes to a state it has handed out (``state``)
             self._q, self._v, self._a = q, v, a
             self._elapsed += dt
         else:
+            self._q, self._v, self._a = self._q.copy(), self._v.copy(), self._a.copy()
             self._q[rows], self._v[rows], self._a[rows] = q, v, a
             self._t += self._elapsed  # bring every run's time up to date, then advance these
             self._elapsed, self._t[rows] = 0.0, self._t[rows] + dt

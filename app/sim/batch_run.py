@@ -37,8 +37,10 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
     B, n = sim.B, sim.n
     if keep:
         check_run_size(steps, n, sim.dt, B)
-        arrays = {name: np.empty((steps, B, n)) for name in TRAJECTORY_FIELDS}
-        rows = tuple(arrays.items())  # (name, destination), bound once: the loop below is the hot path
+        # one (fields × B, n) block per period, written by one concatenate (ten row writes cost more)
+        block = np.empty((steps, len(TRAJECTORY_FIELDS) * B, n))
+        arrays = {name: block[:, i * B:(i + 1) * B] for i, name in enumerate(TRAJECTORY_FIELDS)}  # (steps, B, n) views
+        concatenate = np.concatenate
     else:
         sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
     wall0 = time.perf_counter()
@@ -49,8 +51,7 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
         if on_step is not None:
             on_step()
         if keep:
-            for name, dest in rows:
-                dest[p] = last[name]
+            concatenate([last[name] for name in TRAJECTORY_FIELDS], out=block[p])
         else:
             act = sim.active[:, None]
             e = last["q"] - last["qd"]

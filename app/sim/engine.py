@@ -184,37 +184,37 @@ class BatchSimulation:
     def step(self, estimates: bool = True) -> dict[str, np.ndarray] | None:
         """One control period of every active run; the period's arrays (B, n) by name, or None once
         every run has ended. ``estimates=False`` leaves η̂ out (runs that record no trajectory)."""
-        n, dt = self.n, self.dt
-        q, v = self.plant.q, self.plant.v
+        n, dt, t = self.n, self.dt, self.t
+        source, controller, plant = self.source, self.controller, self.plant
+        q, v = plant.state()  # read-only, never written again: the period's record holds them
         noisy = self.noise.any_active
-        noise = self.noise.sample(self.t) if noisy else None
+        noise = self.noise.sample(t) if noisy else None
         v_meas = v + noise if noisy else v
-        qd, qd_dot, qd_ddot = self.source.reference(self.t, q, v_meas)
+        qd, qd_dot, qd_ddot = source.reference(t, q, v_meas)
         lam, g = self._lam2, self._g2  # g: the servo gain (A_m unless the controller says otherwise)
         e = q - qd
         self._check_divergence(e, v)
-        active = self.active
-        if self.n_active == 0:
+        everyone = self.n_active == self.B
+        if not everyone and self.n_active == 0:
             return None
+        active = None if everyone else self.active
         r = (v_meas - qd_dot) + lam * e
-        for k in self.source.take_reinit():  # a switch to static positioning restarts the predictor at r
-            self.controller.reinit_predictor(k, r[k])
-        f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v) if self.controller.needs_true_f else None
-        total = self.total_through_delay
+        for k in source.take_reinit():  # a switch to static positioning restarts the predictor at r
+            controller.reinit_predictor(k, r[k])
+        f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v) if controller.needs_true_f else None
         u_pred = None
         if self._any_fed:  # the u the plant receives this period, for the runs whose predictor sees it
-            u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], self.controller.u_now())
-        everyone = self.n_active == self.B
-        joint = JointState(q, v_meas, qd, qd_dot, qd_ddot) if self.controller.needs_model else None
-        u, u_rate = self.controller.step(r, u_pred=u_pred, f_true=f_true, active=None if everyone else active, joint=joint)
+            u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], controller.u_now())
+        joint = JointState(q, v_meas, qd, qd_dot, qd_ddot) if controller.needs_model else None
+        u, u_rate = controller.step(r, u_pred=u_pred, f_true=f_true, active=active, joint=joint)
         u_total = u + g * r
-        tau_ext = self.source.external_torque()
+        tau_ext = source.external_torque()
         if tau_ext is not None:
-            self.plant.set_external_torque(tau_ext)
+            plant.set_external_torque(tau_ext)
         if self.base.any_enabled:
-            self.plant.set_base_acceleration(self.base.acceleration(self.t + 0.5 * dt))
-        any_total = self._any_total
+            plant.set_base_acceleration(self.base.acceleration(t + 0.5 * dt))
         if self._push:
+            total = self.total_through_delay
             sent = np.concatenate((np.where(total[:, None], u_total, u), np.where(total[:, None], 0.0, u_rate)), axis=1)
             out = self.delay.push(sent)
             u_applied, rate_applied = out[:, :n], out[:, n:]
@@ -225,14 +225,15 @@ class BatchSimulation:
         neg_g = self._neg_g2
         ff = u_applied + (g * ((noise - qd_dot) - lam * qd) if noisy else neg_g * (qd_dot + lam * qd))
         ff_rate = rate_applied + neg_g * (qd_ddot + lam * qd_dot)
-        if any_total:  # the sampled u_T, held over each period
-            ff = np.where(total[:, None], u_applied, ff)
-            ff_rate = np.where(total[:, None], 0.0, ff_rate)
-        self.plant.step(dt, ff, ff_rate, substeps=self.substeps, active=None if everyone else active)
+        if self._any_total:  # the sampled u_T, held over each period
+            total = self.total_through_delay[:, None]
+            ff = np.where(total, u_applied, ff)
+            ff_rate = np.where(total, 0.0, ff_rate)
+        plant.step(dt, ff, ff_rate, self.substeps, active)
         self._u_prev = u
-        self.last = {"t": self.t, "q": q, "v": v, "qd": qd, "qd_dot": qd_dot, "u": u, "u_applied": u_applied,
-                     "u_total": u_total, "r": r, "r_tilde": self.controller.r_tilde,
-                     "eta_hat": self.controller.eta_hat() if estimates else None}
-        self.k += 1
-        self.t = self.k * dt
-        return self.last
+        self.last = last = {"t": t, "q": q, "v": v, "qd": qd, "qd_dot": qd_dot, "u": u, "u_applied": u_applied,
+                            "u_total": u_total, "r": r, "r_tilde": controller.r_tilde,
+                            "eta_hat": controller.eta_hat() if estimates else None}
+        self.k = k = self.k + 1
+        self.t = k * dt
+        return last
