@@ -21,6 +21,11 @@ from .errors import InvalidParameter, check_positive
 from .filters import FilteredDerivative, FirstOrderLowPass
 
 
+_EYE3 = np.eye(3)
+_EYE3.setflags(write=False)
+_max = np.maximum.reduce  # np.max without its Python wrapper (a NaN propagates alike)
+
+
 class ArmKinematics(Protocol):
     def ee_position(self, q: np.ndarray) -> np.ndarray: ...
     def ee_position_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
@@ -30,7 +35,8 @@ def damped_pseudoinverse(J: np.ndarray, damping: float) -> np.ndarray:
     """J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹: J⁺ b minimises |J x − b|² + λ² |x|², finite at singular J and for
     any b (an unreachable target only stretches the arm)."""
     m = J.shape[0]
-    return J.T @ np.linalg.solve(J @ J.T + (damping**2) * np.eye(m), np.eye(m))
+    eye = _EYE3 if m == 3 else np.eye(m)  # a task-space position: 3 rows, every period
+    return J.T @ np.linalg.solve(J @ J.T + (damping**2) * eye, eye)
 
 
 class WristEstimator:
@@ -113,7 +119,7 @@ class ReferenceGenerator:
         if self.n > 3 and self.nullspace_gain > 0.0:
             null = np.eye(self.n) - J_pinv @ J
             qd_dot = qd_dot + null @ (self.nullspace_gain * (self.q_home - qd))
-        peak = float(np.max(np.abs(qd_dot)))
+        peak = float(_max(np.abs(qd_dot), axis=None))
         if peak > self.max_joint_speed:
             qd_dot = qd_dot * (self.max_joint_speed / peak)
         return qd_dot

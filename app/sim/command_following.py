@@ -72,7 +72,8 @@ class CommandFollowingTask:
 
     def reference(self, t, q_meas, v_meas):
         """(qd, q̇d, q̈d) of this period, (1, n) each, from the measured state (1, n) of the one run."""
-        return tuple(a[None] for a in self._reference(t, q_meas[0], v_meas[0]))
+        qd, qd_dot, qd_ddot = self._reference(t, q_meas[0], v_meas[0])
+        return qd[None], qd_dot[None], qd_ddot[None]
 
     def _reference(self, t, q_meas, v_meas):
         self._t = t

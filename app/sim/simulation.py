@@ -189,8 +189,9 @@ class Simulation:
         last = self.engine.step()
         if last is None:
             return None
-        rec = StepRecord(last["t"], *(last[k][0] for k in ("q", "v", "qd", "qd_dot", "u", "u_applied", "u_total",
-                                                          "r", "r_tilde", "eta_hat")), self.task.sample())
+        rec = StepRecord(last["t"], last["q"][0], last["v"][0], last["qd"][0], last["qd_dot"][0], last["u"][0],
+                         last["u_applied"][0], last["u_total"][0], last["r"][0], last["r_tilde"][0],
+                         last["eta_hat"][0], self.task.sample())
         self.last = rec
         return rec
 
