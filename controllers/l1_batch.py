@@ -7,7 +7,8 @@ x = [r̂; θ̂; σ̂; u; u̇] (rows of a (B, 5, n) array) and ρ (B,).
 
 Inside the projection's free region, and for r, u, ρ held over the sample, one sample is affine
 in the stacked state: x⁺ = A(ρ) x + b(ρ) r (+ w(ρ) u_pred when the predictor is fed another u).
-Each run's (A, b, w) is rebuilt only when its ρ changes (the running maximum changes rarely).
+Each run's (A, b, w) is rebuilt only when its ρ changes (the running maximum changes rarely) and
+kept as one matrix [A | b] ([A | b | w]) applied to [x; r] ([x; r; u_pred]): one stacked product.
 Where the projection acts, the same closed form runs per joint with the projection's scale
 factors π held over the sample. P solves A_mᵀ P + P A_m = −I, i.e. P = −1 / (2 a_m).
 """
@@ -72,9 +73,8 @@ class L1Batch:
         self._running_max = np.zeros(self.B, dtype=bool)
         self._Ad = np.zeros((self.B, 2, 2))
         self._Bd = np.zeros((self.B, 2))
-        self._A = np.zeros((self.B, 5, 5))
-        self._b = np.zeros((self.B, 5))
-        self._w = np.zeros((self.B, 5))
+        self._Ab = np.zeros((self.B, 5, 6))  # [A | b]: x⁺ = [A | b] [x; r] (u_pred folded into A)
+        self._Abw = np.zeros((self.B, 5, 7))  # [A | b | w]: x⁺ = [A | b | w] [x; r; u_pred]
         self._rho_built = np.full(self.B, np.nan)  # ρ each run's (A, b, w) was built for
         self._folded_built = True
         for k, c in enumerate(configs):
@@ -160,20 +160,12 @@ class L1Batch:
         folded = u_pred is None
         if bool(free[0]) if self.B == 1 else bool(free.all()):  # every run free (indexing is faster for one)
             self._build(free, rho, folded)
-            new = np.matmul(self._A, x)
-            new += self._b[..., None] * r[:, None]
-            if not folded:
-                new += self._w[..., None] * u_pred[:, None]
-            self.x = new
+            self.x = self._affine(x, r, u_pred)
         else:
             x = x.copy()  # a new state: u and u̇ stay views of the old one
             if free.any():
                 self._build(free, rho, folded)
-                new = np.matmul(self._A, x)
-                new += self._b[..., None] * r[:, None]
-                if not folded:
-                    new += self._w[..., None] * u_pred[:, None]
-                x[free] = new[free]
+                x[free] = self._affine(x, r, u_pred)[free]
             projected = ~free if active is None else active & ~free
             if projected.any():
                 idx = np.flatnonzero(projected)
@@ -183,6 +175,13 @@ class L1Batch:
         self.rho = rho
         self.r_tilde = r_tilde
         return u, u_dot
+
+    def _affine(self, x: np.ndarray, r: np.ndarray, u_pred: np.ndarray | None) -> np.ndarray:
+        """x⁺ = A x + b r (+ w u_pred) of every run as one stacked product: [A | b] [x; r] (r a row
+        of the operand, not a broadcast outer product: one numpy call instead of four)."""
+        if u_pred is None:
+            return np.matmul(self._Ab, np.concatenate((x, r[:, None]), axis=1))
+        return np.matmul(self._Abw, np.concatenate((x, r[:, None], u_pred[:, None]), axis=1))
 
     def _build(self, free: np.ndarray, rho: np.ndarray, folded: bool) -> None:
         """(A, b, w) of x⁺ = A x + b r + w u_pred for the free runs whose ρ changed (see module doc).
@@ -228,8 +227,9 @@ class L1Batch:
             b[:, zi], w[:, zi] = Bd[:, i] * d_r, Bd[:, i] * d_w
         if folded:  # the predictor's u is C(s)'s own output u
             A[:, :, U] += w
-            w = np.zeros((m, 5))
-        self._A[k], self._b[k], self._w[k] = A, b, w
+            self._Ab[k] = np.concatenate((A, b[..., None]), axis=2)
+        else:
+            self._Abw[k] = np.concatenate((A, b[..., None], w[..., None]), axis=2)
         self._rho_built[k] = rh
 
     def _projected_step(self, k, x, r, r_tilde, rho, u_pred) -> np.ndarray:

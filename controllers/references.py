@@ -41,12 +41,13 @@ class BatchSinusoidReference:
             raise InvalidParameter("reference.omega", self.omega.ravel().tolist(), "numbers >= 0")
         self._a_w = self.amplitude * self.omega
         self._a_w2 = -self.amplitude * self.omega * self.omega
+        self._omega_n = np.broadcast_to(self.omega, (B, n)).copy()  # ω per joint: no broadcast in the call (same bits)
 
     def set_offset(self, k: int, offset) -> None:
         """Move run k's reference (a step's target) live."""
         self.offset[k] = offset
 
     def __call__(self, t: float):
-        arg = self.omega * t + self.phase
+        arg = self._omega_n * t + self.phase
         s = np.sin(arg)
         return self.offset + self.amplitude * s, self._a_w * np.cos(arg), self._a_w2 * s

@@ -6,7 +6,8 @@ plain-Python reference interleaved: ``pin.aba`` of the paper arm, a plant period
 calls, one L1 step (B = 1), the paper's sinusoid as ``l1arm run`` runs it (trajectory recorded),
 the dashboard's drag task alone and with a ghost (a second B = 1 ``Simulation`` stepped after it,
 as app/dashboard/ghost.py does; no viser here), the switching run, and the plain-Python RK4
-reference of the same model (``bench_plain_python``) side by side with the project's run.
+reference of the same model (``bench_plain_python``) side by side with the project's run, and the
+sinusoid's period part by part (``bench_breakdown``: where the time goes, for the next change).
 The targets are issue 22's; ``meets`` says which hold in this measurement.
 """
 
@@ -23,6 +24,7 @@ from app.sim import make_simulation, run_scenario
 from controllers import ControllerConfig, L1Batch
 from robots import BatchPlant, load_robot
 
+from .bench_breakdown import format_breakdown, sinusoid_breakdown
 from .bench_plain_python import plain_python_sinusoid
 
 TARGETS = {"plant_period_over_aba": 2.0, "l1_step_us": 5.0, "sinusoid_real_time_factor": 40.0,
@@ -114,6 +116,7 @@ def components_bench(quick: bool = False) -> dict:
         "plain_python_us_per_period": plain_us,
         "speedup_over_plain_python": plain_us / sinus_us,
         "plain_python_metrics": plain["metrics"],
+        "sinusoid_breakdown_us": sinusoid_breakdown(500 if quick else 2000, repeats),
         "clock": "thread CPU time",
         "targets": TARGETS,
     }
@@ -141,4 +144,5 @@ def format_components(c: dict) -> str:
         f"{mark('switching_real_time_factor')}",
         f"  plain-Python RK4 reference {c['plain_python_us_per_period']:.0f} us/period: the project is "
         f"{c['speedup_over_plain_python']:.1f}x faster {mark('speedup_over_plain_python')}",
+        format_breakdown(c["sinusoid_breakdown_us"]),
     ])

@@ -126,7 +126,12 @@ class BatchSimulation:
         sampled and held. Also the per-run flags the step reads (they change only here: at the
         start, on a live change and on a new controller)."""
         self.servo = np.array(self.controller.servo_gains(), dtype=float)  # [N m s/rad] (B,)
-        self._lam2, self._g2, self._neg_g2 = self.lam[:, None], self.servo[:, None], -self.servo[:, None]
+        # Λ, g and −g per run as (B, n) arrays: an operation on arrays of one shape takes numpy's fast
+        # loop, one that broadcasts a (B, 1) column costs about twice as much (same bits either way)
+        shape = (self.B, self.n)
+        self._lam2 = np.broadcast_to(self.lam[:, None], shape).copy()
+        self._g2 = np.broadcast_to(self.servo[:, None], shape).copy()
+        self._neg_g2 = -self._g2
         delayed = self.delay.steps > 0
         self.total_through_delay = self.applies_total & delayed
         self._any_total = bool(self.total_through_delay.any())
