@@ -78,7 +78,9 @@ class FirstOrderLowPass:
     def __init__(self, bandwidth: float, dt: float, y0):
         self.bandwidth = check_positive("bandwidth", bandwidth)
         self.dt = check_positive("dt", dt)
-        self._alpha = 1.0 - np.exp(-self.bandwidth * self.dt)
+        # 0-d arrays: numpy multiplies an array by one faster than by a Python or numpy scalar (same bits)
+        self._alpha = np.array(1.0 - np.exp(-self.bandwidth * self.dt))
+        self._bandwidth0 = np.array(self.bandwidth)
         self.reset(y0)
 
     def reset(self, y0) -> None:
@@ -105,6 +107,6 @@ class FilteredDerivative:
     def update(self, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         lp = self._lp
-        derivative = lp.bandwidth * (x - lp._y)  # the low-pass's state, read (its arrays are replaced, never written)
+        derivative = lp._bandwidth0 * (x - lp._y)  # the low-pass's state, read (its arrays are replaced, never written)
         lp._y = lp._y + lp._alpha * (x - lp._y)
         return derivative
