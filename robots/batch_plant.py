@@ -301,12 +301,14 @@ class BatchPlant:
         if self._reorder:
             taus = self.robot.to_pin(taus)
         q, v = self._q, self._v
-        if single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
-            q, v, K, D, taus = q[0], v[0], self._K0, self._D0, taus[:, 0]
-        elif rows is None:
-            K, D = self._K, self._D
-        else:
+        if rows is not None:
             q, v, K, D, taus = q[rows], v[rows], self._K[rows], self._D[rows], taus[:, rows]
+            if single:  # one run left: its own (nv,) rows, servo included
+                q, v, K, D, taus = q[0], v[0], K[0], D[0], taus[:, 0]
+        elif single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
+            q, v, K, D, taus = q[0], v[0], self._K0, self._D0, taus[:, 0]
+        else:
+            K, D = self._K, self._D
         has_K, has_D = self._has_K, self._has_D
         for tau in taus:
             if has_K:

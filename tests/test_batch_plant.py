@@ -222,6 +222,25 @@ def test_active_mask_advances_only_the_selected_runs():
     np.testing.assert_array_equal(bp.q[2], p.q)
 
 
+@pytest.mark.parametrize("method", ["auto", "loop"])
+def test_a_lone_active_run_steps_with_its_own_servo(method):
+    """One run left active in a batch (not run 0, its servo gains not run 0's) advances exactly as that run
+    alone, with its own K and D: the single-run path takes the run's rows, not the batch's first."""
+    robot = cached_robot("paper-arm")
+    args = _mixed(robot, 3, seed=7)
+    bp = BatchPlant(robot, args[0], args[1], method=method)
+    bp.set_servo(args[2], args[3])
+    for _ in range(5):
+        bp.step(DT, args[6], args[7], substeps=2, active=np.array([False, False, True]))
+    p = Plant(robot, args[0][2], args[1][2])
+    p.set_servo(args[2][2], args[3][2])
+    for _ in range(5):
+        p.step(DT, args[6][2], args[7][2], substeps=2)
+    np.testing.assert_array_equal(bp.q[2], p.q)
+    np.testing.assert_array_equal(bp.v[2], p.v)
+    np.testing.assert_array_equal(bp.q[:2], args[0][:2])
+
+
 @pytest.mark.parametrize("name", ["paper-arm", "ur5", "panda"])
 def test_plant_is_the_old_plant_bit_for_bit(name):
     """Plant (now BatchPlant with B = 1) reproduces the pre-BatchPlant Plant.step bit for bit: servo on
