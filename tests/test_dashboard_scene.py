@@ -1,11 +1,14 @@
 """The 3D scene: the wrist target and force arrow of every robot, and the camera's framing."""
 
+import math
+
 import numpy as np
 import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.settings import Settings
-from app.dashboard.scene import camera_pose, reach_of
+from app.dashboard.framing import camera_pose, framing_sphere, home_points
+from app.dashboard.scene import reach_of
 from robots import robot_names
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
@@ -37,10 +40,46 @@ def test_camera_frames_every_robot_on_load_and_on_robot_change_and_reset_view(da
         for robot in ("ur5", "panda", "paper-arm"):
             c.set_gui("Robot", robot)
             assert wait_for(lambda: dash.loop.sim.robot.name == robot, timeout=20)
-            pos, look = camera_pose(dash.loop.sim.robot)
-            assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6))
+            pos, look = camera_pose(dash.loop.sim.robot, client.camera.fov, client.camera.aspect)
+            assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6), timeout=20)  # after the meshes
         client.camera.position = (5.0, 5.0, 5.0)
         c.click("Reset view")
         assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6))
     finally:
         c.close()
+
+
+def _in_view(pos, look, points, fov, aspect):
+    """(x, y) of world ``points`` across a view looking from ``pos`` at ``look`` (z up): −1…1 edge to edge."""
+    f = np.subtract(look, pos) / np.linalg.norm(np.subtract(look, pos))
+    right = np.cross(f, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, f)
+    rel = np.asarray(points) - np.asarray(pos)
+    depth = rel @ f
+    t = math.tan(0.5 * fov)
+    return (rel @ right) / depth / (aspect * t), (rel @ up) / depth / t
+
+
+@pytest.mark.parametrize("aspect", [0.76, 0.5, 1.6])  # 1440×900 with both panels, 1280×720, panels hidden
+def test_camera_frames_each_robot_by_its_own_size_in_any_view(aspect):
+    """For every view shape: each robot's framing sphere (its tasks' motions) just fits the narrower field
+    of view, the home arm lies inside the view, and every robot's home box subtends the same angle
+    (a ur5 is not shown smaller for its size than the paper arm)."""
+    from tests.conftest import cached_robot
+
+    fov = math.radians(75.0)
+    half = min(0.5 * fov, math.atan(aspect * math.tan(0.5 * fov)))
+    angles = {}
+    for robot in robot_names():
+        r = cached_robot(robot)
+        pos, look = camera_pose(r, fov, aspect)
+        centre, radius = framing_sphere(r)
+        distance = np.linalg.norm(np.subtract(pos, centre))
+        assert np.allclose(look, centre)
+        assert math.asin(radius / distance) == pytest.approx(half, rel=1e-12)
+        x, y = _in_view(pos, look, home_points(r), fov, aspect)
+        assert np.all(np.abs(x) < 1.0) and np.all(np.abs(y) < 1.0)
+        lo, hi = home_points(r).min(axis=0), home_points(r).max(axis=0)
+        angles[robot] = 0.5 * np.linalg.norm(hi - lo) / distance
+    assert max(angles.values()) == pytest.approx(min(angles.values()), rel=1e-9), angles

@@ -1,5 +1,5 @@
 """The 3D scene: the arm from its Pinocchio visual model, the wrist target and its gizmo, the
-force arrow with its |F| label, trails, a floor, and the camera framing of each robot."""
+force arrow with its |F| label, trails, a floor, and the camera on each robot (framing.py)."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import numpy as np
 import pinocchio as pin
 
 from .arm_visual import GhostArm, load_arm, remove_arm
+from .framing import camera_pose
 
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
 FLOOR_RGB = (150, 160, 175)  # a blue-grey
-CAMERA_REACHES = 3.2  # the camera's distance from the arm's middle, in reaches: the whole reach sphere in view
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
@@ -25,22 +25,6 @@ def reach_of(robot) -> float:
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
     return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
-
-
-def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """(position, look_at) [m]: looking at the middle of the arm at home (base to end effector) from
-    its side, slightly in front and above, far enough that its whole reach is in view."""
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
-    p_ee = data.oMf[robot.ee_frame_id].translation
-    reach = reach_of(robot)
-    d = np.array([p_ee[0], p_ee[1], 0.0])
-    d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([1.0, 0.0, 0.0])
-    side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
-    look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
-    direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
-    pos = look + CAMERA_REACHES * reach * direction / np.linalg.norm(direction)
-    return tuple(pos.tolist()), tuple(look.tolist())
 
 
 class SceneView:
@@ -140,11 +124,12 @@ class SceneView:
         return self._robot
 
     def frame(self, clients) -> None:
-        """Point every given client's camera at the robot (on load, robot change and Reset view)."""
+        """Point every given client's camera at the robot, framed for that client's view (on load, robot
+        change and Reset view: framing.py)."""
         if self._robot is None:
             return
-        pos, look = camera_pose(self._robot)
         for client in clients:
+            pos, look = camera_pose(self._robot, client.camera.fov, client.camera.aspect)
             with client.atomic():
                 client.camera.up_direction = (0.0, 0.0, 1.0)
                 client.camera.position = pos
