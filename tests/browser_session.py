@@ -8,6 +8,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.viser_client import wait_for
@@ -56,6 +57,20 @@ def fill_slider(page, label: str, value: str) -> None:
     box = page.locator(f'[id="{el_id}"]').locator("xpath=..").locator("input.mantine-NumberInput-input")
     box.fill(value)
     box.press("Enter")
+
+
+def page_pixel(page, camera, p_world) -> np.ndarray:
+    """The page's pixel (CSS) of a world point [m], through viser's OpenCV-style camera (vertical fov)."""
+    w, x, y, z = camera.wxyz
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    pc = R.T @ (np.asarray(p_world) - np.asarray(camera.position))
+    width, height = camera.image_width, camera.image_height
+    f = 0.5 * height / np.tan(0.5 * camera.fov)
+    pixel = np.array([width / 2 + f * pc[0] / pc[2], height / 2 + f * pc[1] / pc[2]])
+    canvas = page.locator('canvas[data-engine^="three.js"]').bounding_box()
+    return pixel * [canvas["width"] / width, canvas["height"] / height] + [canvas["x"], canvas["y"]]
 
 
 def stall(page, ms: int) -> None:

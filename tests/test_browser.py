@@ -11,6 +11,7 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.settings import Settings
+from tests.browser_session import page_pixel
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 
@@ -98,17 +99,6 @@ def test_gamma_slider_changes_controller_gamma(browser_page):
     assert wait_for(lambda: app.loop.sim.config.gamma == pytest.approx(1e5), timeout=10)
 
 
-def _project(camera, p_world, width, height):
-    """Pixel of a world point for viser's OpenCV-style camera (vertical fov)."""
-    w, x, y, z = camera.wxyz
-    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    pc = R.T @ (np.asarray(p_world) - np.asarray(camera.position))
-    f = 0.5 * height / np.tan(0.5 * camera.fov)
-    return np.array([width / 2 + f * pc[0] / pc[2], height / 2 + f * pc[1] / pc[2]])
-
-
 def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
     """A real mouse drag of the wrist gizmo's x arrow moves the target, switches the mode to following (status too),
     and the arm moves to it."""
@@ -119,12 +109,9 @@ def test_dragging_the_gizmo_moves_target_and_arm_follows(browser_page):
     cam = client.camera
     gizmo = app.scene.gizmo
     origin = np.array(gizmo.position)
-    canvas = page.locator('canvas[data-engine^="three.js"]').bounding_box()
-    sx, sy = canvas["width"] / cam.image_width, canvas["height"] / cam.image_height
     on_arrow = origin + np.array([0.85 * app.scene._gizmo_scale, 0.0, 0.0])
-    start = _project(cam, on_arrow, cam.image_width, cam.image_height) * [sx, sy] + [canvas["x"], canvas["y"]]
-    ahead = _project(cam, on_arrow + [0.05, 0.0, 0.0], cam.image_width, cam.image_height) * [sx, sy] \
-        + [canvas["x"], canvas["y"]]
+    start = page_pixel(page, cam, on_arrow)
+    ahead = page_pixel(page, cam, on_arrow + [0.05, 0.0, 0.0])
     drags = app.scene.drags
     ee0 = sim.ee_position
     page.mouse.move(*start)

@@ -8,7 +8,7 @@ import pytest
 from app.dashboard.allowed_values import MODE_LABELS
 from app.dashboard.app import DashboardApp
 from app.dashboard.settings import Settings
-from tests.browser_session import CHARTS_JS, MARKS, browser_on, fill_slider, pick
+from tests.browser_session import ARTIFACTS, CHARTS_JS, MARKS, browser_on, fill_slider, page_pixel, pick
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 
@@ -88,3 +88,40 @@ def test_a_push_from_the_page_moves_the_arm_and_the_controller_recovers(app_page
     assert peak > 0.03 and peak > 5 * quiet, (peak, quiet, n)
     assert float(np.max(e[t > t_push + 3.0])) < 0.2 * peak
     assert not app.scene.push_arrow.visible
+
+
+def test_a_ctrl_drag_on_a_link_pulls_it_toward_the_mouse_and_lets_go(app_page):
+    """Step task, holding: Ctrl + left drag from the middle of the second link upward grabs that link
+    (its spring and arrow show while held), lifts the grabbed point, and the release ends the pull."""
+    import pinocchio as pin
+
+    app, page = app_page
+    loop = app.loop
+    pick(page, "Task", MODE_LABELS["step"])
+    assert wait_for(lambda: loop.settings.mode == "step" and loop.sim.t > 3.0, timeout=30)
+    page.get_by_role("button", name="Reset view").click()
+    time.sleep(1.5)
+    r = loop.sim.robot
+    data = r.model.createData()
+    q_before = loop.sim.plant.q_pin
+    pin.forwardKinematics(r.model, data, q_before)
+    middle = 0.5 * (data.oMi[2].translation + data.oMi[3].translation)  # on the link between joints 2 and 3
+    cam = next(iter(app.server.get_clients().values())).camera
+    start = page_pixel(page, cam, middle)
+    above = page_pixel(page, cam, middle + [0.0, 0.0, 0.15])
+    pulls = app.scene.pulls
+    page.mouse.move(*start)
+    page.keyboard.down("Control")
+    page.mouse.down()
+    page.mouse.move(*(start + 0.5 * (above - start)), steps=5)
+    page.mouse.move(*above, steps=5)
+    assert wait_for(lambda: app.scene.pulls > pulls and loop.sim.engine.source.drag is not None, timeout=10)
+    drag = loop.sim.engine.source.drag
+    z0 = data.oMi[drag.joint].act(drag.point_local)[2]  # the grabbed point before the pull
+    assert wait_for(lambda: app.scene.push_arrow.visible and "pull" in app.scene.push_label.text, timeout=10)
+    assert wait_for(lambda: loop.sim.engine.source.pulled()[0][2] > z0 + 0.005, timeout=10)
+    page.screenshot(path=str(ARTIFACTS / "pull.png"))
+    page.mouse.up()
+    page.keyboard.up("Control")
+    assert wait_for(lambda: loop.sim.engine.source.drag is None, timeout=10)
+    assert wait_for(lambda: not app.scene.push_arrow.visible, timeout=10)

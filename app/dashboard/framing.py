@@ -22,6 +22,13 @@ DEFAULT_FOV = 1.3089969389957472  # [rad] viser's default vertical fov (75°), u
 DEFAULT_ASPECT = 0.76  # width / height of the 3D view between the two side panels at 1440×900
 
 
+def reach_of(robot) -> float:
+    """[m] a length scale of the robot: 1.2 × the end effector's distance from the base at home."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
+    return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
+
+
 def home_points(robot) -> np.ndarray:
     """(n, 3) [m] world positions of the joint origins and the end-effector frame at the home pose."""
     data = robot.model.createData()

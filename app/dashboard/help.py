@@ -8,6 +8,8 @@ HELP_MD = (
     "**F_cr, V_cr**: above either, the supervisor switches to *command following* (the arm follows the "
     "wrist, qd from eq. 35); below both it returns to *static positioning* (qd held).  \n"
     "**Translucent purple arm**: the ghost (*Ghost controller*), a second controller on the same task.  \n"
-    "Keys: **space** play/pause, **r** reset, **→** one step. Plots: solid measured, dashed wanted (qd…) "
+    "**Magenta arrow**: a push (**P** or *Push*), or a pull: hold **Ctrl** (⌘) and drag a link.  \n"
+    "Keys: **space** play/pause, **r** reset, **→** one step (paused in the history: ← / → step through it), "
+    "**H** hides the panels. Plots: solid measured, dashed wanted (qd…) "
     "or the ghost's (g1…)."
 )

@@ -31,7 +31,7 @@ from .plot_buffer import PlotBuffer, Snapshot
 from .push import PushSource, push
 from .running_rms import RunningRms
 from .rewind import Rewind
-from .run_commands import run_command
+from .run_commands import pull_input, run_command
 from .views import NullView
 from .rtf import Pace
 from .status import status_lines
@@ -121,6 +121,7 @@ class SimulationLoop:
         values, commands = self.inbox.take()
         wrist = values.pop("wrist", None)
         attached = values.pop("attached", None)
+        pulled = values.pop("pull", None)
         self.window_s = float(values.pop("window_s", self.window_s))
         if self.ghost.take(values, self.sim, self.settings):  # never touches the main run
             self.view.ghost_applied(self.ghost)  # may load the ghost's meshes for a second: anchor after it
@@ -148,6 +149,8 @@ class SimulationLoop:
                 task.set_attached(a)
             if self._act(lambda sim, a=a: sim.task.set_attached(a)):
                 self.view.attached_applied(a)
+        if pulled is not None:
+            pull_input(self, *pulled)
         for cmd in commands:
             self._command(cmd)
 
@@ -215,8 +218,9 @@ class SimulationLoop:
         sim = self.sim
         source = sim.engine.source
         pushed = source.force.copy() if isinstance(source, PushSource) and source.active else None
+        pulled = source.pulled() if isinstance(source, PushSource) else None
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
-                        bool(sim.attached), sim.mode, self.ghost.q_pin, pushed)
+                        bool(sim.attached), sim.mode, self.ghost.q_pin, pushed, pulled)
 
     def push(self) -> None:
         """A force pulse at the end effector now (push.py), on the main run and alike on the ghost."""
@@ -224,6 +228,8 @@ class SimulationLoop:
         self._act(lambda sim, r=robot: push(sim, r))
         if self.ghost.running and self.ghost.original_from is None:
             push(self.ghost.sim, robot)
+
+    _grab = None  # the Ctrl-drag under way (its id from the scene; run_commands.pull_input), None: none
 
     def tick(self) -> None:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""

@@ -42,6 +42,7 @@ class Snapshot:
     mode: str
     ghost_q_pin: np.ndarray | None = None  # the ghost's pose (None: no ghost)
     push: np.ndarray | None = None  # [N] the push under way at the end effector (None: none)
+    pull: tuple[np.ndarray, np.ndarray] | None = None  # (p_grab [m], F [N]) of a Ctrl-drag under way
 
 
 class PlotBuffer:

@@ -14,7 +14,11 @@ the history replays.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+
+from .perturb import LinkDrag, drag_torque, grab, point_and_force
 
 PUSH_S = 0.2  # [s] the pulse's duration
 #: [N] the pulse's magnitude per robot: about a tenth of a radian at the wrist for each
@@ -29,6 +33,8 @@ class PushSource:
         self.task, self.engine, self.kinematics = task, engine, kinematics
         self.force = np.zeros(3)  # [N] world frame, of the pulse under way
         self.until_k = -1  # the pulse acts on the periods before this one
+        self.drag: LinkDrag | None = None  # a Ctrl-drag on a link under way (perturb.py)
+        self._data = kinematics.robot.model.createData()  # the drag's own kinematics
 
     def __getattr__(self, name):  # everything else is the task's (deepcopy sees no task until it is set)
         if name in ("task", "__deepcopy__", "__getstate__", "__setstate__") or name.startswith("__"):
@@ -50,7 +56,17 @@ class PushSource:
         if self.active:
             _, J = self.kinematics.ee_position_and_jacobian(self.engine.plant.q[0])
             tau = tau + (J.T @ self.force)[None]
+        if self.drag is not None:
+            robot = self.kinematics.robot
+            tau = tau + drag_torque(robot, self._data, robot.to_pin(self.engine.plant.q[0]), self.drag)[None]
         return tau
+
+    def pulled(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(p_grab [m], F [N]) of the drag under way at the present state, or None."""
+        if self.drag is None:
+            return None
+        robot = self.kinematics.robot
+        return point_and_force(robot, self._data, robot.to_pin(self.engine.plant.q[0]), self.drag)
 
 
 def push_force(p_ee: np.ndarray, robot: str) -> np.ndarray:
@@ -60,10 +76,29 @@ def push_force(p_ee: np.ndarray, robot: str) -> np.ndarray:
     return PUSH_N.get(robot, DEFAULT_PUSH_N) * np.array([-d[1], d[0], 0.0])
 
 
-def push(sim, robot: str, seconds: float = PUSH_S) -> PushSource:
-    """Start a pulse on ``sim`` now (installing the ``PushSource`` once); the source."""
+def push_source(sim) -> PushSource:
+    """``sim``'s ``PushSource``, installed between its engine and its task the first time."""
     source = sim.engine.source
     if not isinstance(source, PushSource):
         source = sim.engine.source = PushSource(sim.task, sim.engine, sim.kinematics)
+    return source
+
+
+def push(sim, robot: str, seconds: float = PUSH_S) -> PushSource:
+    """Start a pulse on ``sim`` now; the source."""
+    source = push_source(sim)
     source.start(push_force(sim.ee_position, robot), round(seconds / sim.dt))
     return source
+
+
+def pull(sim, robot: str, reach: float, joint: int, point_world, target_world, new: bool) -> None:
+    """A Ctrl-drag on ``sim`` (perturb.py): a ``new`` grab of ``point_world`` [m] on joint ``joint``'s
+    link, or the grab under way moved to ``target_world`` [m]; ``joint`` None releases it."""
+    source = push_source(sim)
+    if joint is None:
+        source.drag = None
+    elif new or source.drag is None:
+        source.drag = grab(sim.robot, source._data, sim.plant.q_pin, joint, point_world, target_world,
+                           PUSH_N.get(robot, DEFAULT_PUSH_N), reach)
+    else:
+        source.drag = replace(source.drag, target=np.asarray(target_world, dtype=float))

@@ -1,8 +1,10 @@
 """The run's commands (Play / Pause, Step, Reset, the history's back / forward / scrub / branch,
-Download data), applied by the simulation thread between periods."""
+Download data) and the Ctrl-drag's pull, applied by the simulation thread between periods."""
 
 from __future__ import annotations
 
+from .framing import reach_of
+from .push import pull, push_source
 from .rewind import rewind_command
 
 
@@ -65,3 +67,18 @@ def resume(loop) -> None:
 def cannot_resume(loop) -> None:
     loop.view.notify("Cannot resume", f"The run halted ({loop.halted_reason}). Press Reset or choose a task "
                                       "to start a new run.")
+
+
+def pull_input(loop, grab_id, joint, point, target) -> None:
+    """A Ctrl-drag on a link (perturb.py): grab ``point`` [m] of Pinocchio joint ``joint``'s link and
+    pull it toward ``target`` [m]; ``joint`` None lets go. The ghost feels the same spring."""
+    if joint is not None and (loop.halted_reason or loop.rewind.rewound):
+        if grab_id != loop._grab:
+            loop._grab = grab_id
+            loop.view.notify("Pull", "A pull acts on the running present: press Reset, or ▶ Play to return to now.")
+        return
+    new, loop._grab = grab_id != loop._grab, (grab_id if joint is not None else None)
+    robot, reach = loop.settings.robot, reach_of(loop.sim.robot)
+    loop._act(lambda sim, a=(robot, reach, joint, point, target, new): pull(sim, *a))
+    if loop.ghost.running and loop.ghost.original_from is None:
+        push_source(loop.ghost.sim).drag = push_source(loop.sim).drag  # frozen: safe to share

@@ -6,10 +6,9 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-import pinocchio as pin
 
 from .arm_visual import GhostArm, load_arm, remove_arm
-from .framing import camera_pose
+from .framing import camera_pose, reach_of
 
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
@@ -18,13 +17,7 @@ FLOOR_RGB = (150, 160, 175)  # a blue-grey
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
-
-
-def reach_of(robot) -> float:
-    """[m] a length scale of the robot: 1.2 × the end effector's distance from the base at home."""
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
-    return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
+PUSH_N_SHOWN = 20.0  # [N] a pull of this force is drawn PUSH_LENGTH long
 
 
 class SceneView:
@@ -41,6 +34,7 @@ class SceneView:
         self.gizmo = None
         self.good_wrist: np.ndarray | None = None  # the last accepted gizmo position [m]
         self.drags = 0
+        self.pulls = 0  # Ctrl-drags begun on the arm's links
         self.reach = 0.5
         scene = server.scene
         self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
@@ -61,6 +55,7 @@ class SceneView:
         if self._robot is not robot:
             self._remove_robot()
             self._vis, self._robot = load_arm(self.server, robot, "/robot"), robot
+            self._pullable(robot)
             self.ghost_arm.set_robot(robot)
             self.reach = reach = reach_of(robot)
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
@@ -90,6 +85,31 @@ class SceneView:
         self.good_wrist = np.array(p_ee, dtype=float)
         if mode == "drag":
             self._add_gizmo()
+
+    def _pullable(self, robot) -> None:
+        """Ctrl (⌘) + left drag on a link's meshes pulls that link (perturb.py; viser 1.1.1's ``on_drag``
+        with a modifier: a plain drag still orbits the camera)."""
+        for geom in robot.visual_model.geometryObjects:
+            handle = self._vis.frames.get(f"/robot/visual/{geom.name}")
+            if geom.parentJoint >= 1 and hasattr(handle, "on_drag"):
+                async def on_drag(event, j=int(geom.parentJoint)) -> None:  # async: viser keeps the phases in order
+                    self._on_pull(j, event)
+                handle.on_drag("left", modifier="cmd/ctrl")(on_drag)
+
+    def _on_pull(self, joint: int, event) -> None:
+        """Hand the grab over (validated): its id, the link's joint, the grabbed point and the mouse [m]."""
+        try:
+            point = np.asarray(event.start_position, dtype=float).reshape(3)
+            target = np.asarray(event.end_position, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            return
+        if not (np.all(np.isfinite(point)) and np.all(np.isfinite(target))):
+            return
+        if event.phase == "start":
+            self.pulls += 1
+        lo, hi = self.wrist_box
+        self.inbox.put("pull", (self.pulls, None if event.phase == "end" else joint, tuple(point),
+                                tuple(np.clip(target, lo, hi))))
 
     def _add_gizmo(self) -> None:
         # drawn over the arm (no depth test), so that no arrow hides behind a link
@@ -176,17 +196,27 @@ class SceneView:
             self._draw_force(snap)
 
     def _draw_push(self, snap) -> None:
-        """The push under way: an arrow pointing into the end effector along the force, labelled."""
-        shown = snap.push is not None
+        """The push under way: an arrow pointing into the end effector along the force; a Ctrl-drag's
+        pull: an arrow from the grabbed point along its force (length ∝ |F|); each labelled."""
+        shown = snap.push is not None or snap.pull is not None
         if self.push_arrow.visible != shown:
             self.push_arrow.visible = self.push_label.visible = shown
         if not shown:
             return
-        f = np.asarray(snap.push, dtype=float)
-        tail = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach
-        self.push_arrow.points = np.array([[tail, snap.p_ee]], dtype=np.float32)
+        if snap.pull is not None:
+            p, f = (np.asarray(a, dtype=float) for a in snap.pull)
+            size = float(np.linalg.norm(f))
+            tail, tip = p, p + (f / size if size > FORCE_SHOWN_N else 0.0 * f) * max(
+                0.03, PUSH_LENGTH * size / PUSH_N_SHOWN) * self.reach
+            text = f"pull {size:.1f} N"
+        else:
+            f = np.asarray(snap.push, dtype=float)
+            tail, tip = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach, np.asarray(snap.p_ee)
+            text = f"push {np.linalg.norm(f):.0f} N"
+        self.push_arrow.points = np.array([[tail, tip]], dtype=np.float32)
         self.push_label.position = tuple(tail)
-        self.push_label.text = f"push {np.linalg.norm(f):.0f} N"
+        if self.push_label.text != text:
+            self.push_label.text = text
 
     def _draw_force(self, snap) -> None:
         f = np.asarray(snap.force, dtype=float)
