@@ -100,14 +100,16 @@ def test_reset_while_paused_stays_paused_and_after_a_halt_runs():
 
 
 def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
-    """A divergence past the 3 rad bound reads "|q − qd|∞ > 3 rad" (never "3 rad exceeds the bound 3 rad");
-    a measured factor above the target says it is catching up."""
+    """A divergence past the 3 rad bound reads "|q − qd|∞ > 3 rad" in the status row and the notice (never
+    "3 rad exceeds the bound 3 rad"); a measured factor above the target says it is catching up."""
     from app.dashboard.status import short_reason
 
     assert short_reason("diverged at t = 2.000 s: |q − qd|∞ = 3 rad exceeds the bound 3 rad") == \
         "diverged at t = 2.000 s: |q − qd|∞ > 3 rad"
     assert short_reason("the state is not finite") == "the state is not finite"
     loop = headless(mode="sinusoid", delay_ms=400.0)
+    notes = []
+    loop.view.notify = lambda title, body, error=False, client_id=None: notes.append(body)
     run(loop, 1.0)
     loop.real_time_factor = 1.87
     assert loop.status_lines()[0].endswith("measured ×1.87 (catching up)")
@@ -119,6 +121,7 @@ def test_the_status_says_a_halt_in_one_short_row_and_names_a_catch_up():
         loop.guarded_steps(500)
     row = loop.status_lines()[2]
     assert row.startswith("⚠ HALTED: diverged at t = ") and "rad exceeds" not in row and len(row) < 60, row
+    assert notes and "|q − qd|∞ > 3 rad" in notes[-1] and "exceeds" not in notes[-1]  # the red notice too
 
 
 @pytest.mark.parametrize("mode", MODES)

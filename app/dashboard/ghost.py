@@ -31,6 +31,7 @@ from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
 from .running_rms import RunningRms
 from .settings import Settings
+from .status import short_reason
 
 log = logging.getLogger("l1arm.dashboard")
 
@@ -140,7 +141,7 @@ class Ghost:
                 sim.step()
                 self.rms.add(sim.last)
                 if sim.status == "diverged":
-                    return self._freeze(f"diverged at t = {sim.diverged_at:.3f} s: {sim.reason}")
+                    return self._freeze(f"diverged at t = {sim.diverged_at:.3f} s: {short_reason(sim.reason)}")
         except Exception as exc:  # noqa: BLE001 - the ghost freezes; the main run and the server go on
             self.errors += 1
             log.error("the ghost raised:\n%s", traceback.format_exc())

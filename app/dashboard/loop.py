@@ -34,7 +34,7 @@ from .rewind import Rewind
 from .run_commands import pull_input, run_command
 from .views import NullView
 from .rtf import Pace
-from .status import status_lines
+from .status import short_reason, status_lines
 
 log = logging.getLogger("l1arm.dashboard")
 
@@ -193,7 +193,7 @@ class SimulationLoop:
                 self.rms.add(self.sim.last)
                 done += 1
                 if self.sim.status == "diverged":
-                    self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
+                    self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {short_reason(self.sim.reason)}")
                     break
         except Exception as exc:  # noqa: BLE001 - shown to the user, the server keeps serving
             self.errors += 1

@@ -13,7 +13,8 @@ from .framing import camera_pose, reach_of
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
-FLOOR_RGB = (150, 160, 175)  # a blue-grey
+FLOOR_RGB = (92, 104, 122)  # a slate blue-grey: a white arm (the panda) stands out from it in light and dark mode
+FLOOR_OPACITY = 0.8
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
@@ -64,7 +65,7 @@ class SceneView:
             # a tinted floor: a white arm (the panda) stands out from it, as from the white background
             self._grid = self.server.scene.add_grid("/floor", width=4 * reach, height=4 * reach,
                                                     cell_size=reach / 5, position=(0.0, 0.0, floor_z),
-                                                    plane_color=FLOOR_RGB, plane_opacity=0.45)
+                                                    plane_color=FLOOR_RGB, plane_opacity=FLOOR_OPACITY)
             # bigger than any end-effector sphere of the catalog, so that it shows around it at rest
             self.wrist_ball.radius = max(0.045, 0.07 * reach)
             self._gizmo_scale = 0.45 * reach
