@@ -47,3 +47,13 @@ def dash():
     app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True, margin_job=cheap_job).start()
     yield app
     app.stop()
+
+
+@pytest.fixture
+def dash_client(dash):
+    """A headless viser client (tests.viser_client) connected to ``dash``, closed after the test."""
+    from tests.viser_client import ViserTestClient
+
+    client = ViserTestClient(dash.port)
+    yield client
+    client.close()

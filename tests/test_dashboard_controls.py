@@ -31,58 +31,49 @@ def _transfer(c: ViserTestClient, timeout: float = 10.0) -> tuple[str, bytes]:
     return start["filename"], b"".join(c for _, c in chunks)
 
 
-def test_play_pause_toggle_label_shows_the_state(dash):
+def test_play_pause_toggle_label_shows_the_state(dash, dash_client):
     """One Play/Pause button: a click pauses and its label becomes ▶ Play; another resumes (❚❚ Pause)."""
-    c = ViserTestClient(dash.port)
-    try:
-        uuid = c.gui_uuid_any(*PLAY)
-        c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
-        assert wait_for(lambda: dash.loop.paused and dash.panel.play.label == "▶ Play")
-        t = dash.loop.sim.t
-        c.pump(0.3)
-        assert dash.loop.sim.t == t
-        c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
-        assert wait_for(lambda: not dash.loop.paused and dash.panel.play.label == "❚❚ Pause")
-        assert wait_for(lambda: dash.loop.sim.t > t + 0.2)
-    finally:
-        c.close()
+    c = dash_client
+    uuid = c.gui_uuid_any(*PLAY)
+    c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
+    assert wait_for(lambda: dash.loop.paused and dash.panel.play.label == "▶ Play")
+    t = dash.loop.sim.t
+    c.pump(0.3)
+    assert dash.loop.sim.t == t
+    c.send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": True}})
+    assert wait_for(lambda: not dash.loop.paused and dash.panel.play.label == "❚❚ Pause")
+    assert wait_for(lambda: dash.loop.sim.t > t + 0.2)
 
 
-def test_speed_choices_set_the_clock_rate(dash):
+def test_speed_choices_set_the_clock_rate(dash, dash_client):
     """The choices are ×1/8 … ×8; choosing ×4 makes the loop's target time run four times the wall clock and
     the run goes on. (That the loop follows its target: tests/test_dashboard_timing.py, on a controlled clock;
     the rate reached on this machine: `l1arm bench`.)"""
-    c = ViserTestClient(dash.port)
-    try:
-        m = c.until(lambda m: m.get("props", {}).get("label") == "Speed")
-        assert m["props"]["options"] == ["×1/8", "×1/4", "×1/2", "×1", "×2", "×4", "×8"]
-        c.set_gui("Speed", "×4")
-        assert wait_for(lambda: dash.loop.settings.speed == 4.0)
-        now = time.perf_counter()
-        assert dash.loop.target_time(now + 1.0) - dash.loop.target_time(now) == pytest.approx(4.0)
-        t0 = dash.loop.sim.t
-        assert wait_for(lambda: dash.loop.sim.t > t0 + 0.5, timeout=30)
-    finally:
-        c.close()
+    c = dash_client
+    m = c.until(lambda m: m.get("props", {}).get("label") == "Speed")
+    assert m["props"]["options"] == ["×1/8", "×1/4", "×1/2", "×1", "×2", "×4", "×8"]
+    c.set_gui("Speed", "×4")
+    assert wait_for(lambda: dash.loop.settings.speed == 4.0)
+    now = time.perf_counter()
+    assert dash.loop.target_time(now + 1.0) - dash.loop.target_time(now) == pytest.approx(4.0)
+    t0 = dash.loop.sim.t
+    assert wait_for(lambda: dash.loop.sim.t > t0 + 0.5, timeout=30)
 
 
-def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash):
+def test_hotkeys_are_registered_and_trigger_play_pause_reset_and_step(dash, dash_client):
     """space, r and → are registered commands (viser add_command); triggering them pauses, steps, resets
     (a Reset while paused stays paused: issue 21 item 8)."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        cmds = {m["props"]["hotkey"]: m["uuid"] for m in c.messages if m.get("type") == "RegisterCommandMessage"}
-        assert {"space", "R", "arrowright"} <= set(cmds)
-        c.send({"type": "CommandTriggerMessage", "uuid": cmds["space"]})
-        assert wait_for(lambda: dash.loop.paused)
-        t = dash.loop.sim.t
-        c.send({"type": "CommandTriggerMessage", "uuid": cmds["arrowright"]})
-        assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t + 0.001))
-        c.send({"type": "CommandTriggerMessage", "uuid": cmds["R"]})
-        assert wait_for(lambda: dash.loop.paused and dash.loop.sim.t < t, timeout=30)
-    finally:
-        c.close()
+    c = dash_client
+    c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+    cmds = {m["props"]["hotkey"]: m["uuid"] for m in c.messages if m.get("type") == "RegisterCommandMessage"}
+    assert {"space", "R", "arrowright"} <= set(cmds)
+    c.send({"type": "CommandTriggerMessage", "uuid": cmds["space"]})
+    assert wait_for(lambda: dash.loop.paused)
+    t = dash.loop.sim.t
+    c.send({"type": "CommandTriggerMessage", "uuid": cmds["arrowright"]})
+    assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t + 0.001))
+    c.send({"type": "CommandTriggerMessage", "uuid": cmds["R"]})
+    assert wait_for(lambda: dash.loop.paused and dash.loop.sim.t < t, timeout=30)
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -95,55 +86,46 @@ def test_saved_scenario_round_trips_through_the_strict_loader(mode):
     assert back.duration <= 60.0 and back.controller.gamma == pytest.approx(1e6) and back.delay.seconds == 0.02
 
 
-def test_save_scenario_downloads_yaml_that_l1arm_run_reproduces(dash, tmp_path, capsys):
+def test_save_scenario_downloads_yaml_that_l1arm_run_reproduces(dash, dash_client, tmp_path, capsys):
     """Save scenario sends a YAML file; `l1arm run FILE --json` runs it (exit 0) with the live settings."""
     from app.cli import main
 
-    c = ViserTestClient(dash.port)
-    try:
-        c.set_gui("Task", "trajectory tracking: step")
-        c.set_gui("ωc [rad/s]", 9.0)
-        assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.settings.controller.omega_c == 9.0)
-        c.click("Save scenario (YAML for l1arm run)")
-        name, content = _transfer(c)
-        assert name == "l1arm-step-paper-arm.yaml"
-        path = tmp_path / name
-        path.write_bytes(content)
-        assert yaml.safe_load(content)["controller"]["omega_c"] == 9.0
-        capsys.readouterr()
-        assert main(["run", str(path), "--set", "duration=2.0", "--json"]) == 0
-        assert '"status": "ok"' in capsys.readouterr().out
-    finally:
-        c.close()
+    c = dash_client
+    c.set_gui("Task", "trajectory tracking: step")
+    c.set_gui("ωc [rad/s]", 9.0)
+    assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.settings.controller.omega_c == 9.0)
+    c.click("Save scenario (YAML for l1arm run)")
+    name, content = _transfer(c)
+    assert name == "l1arm-step-paper-arm.yaml"
+    path = tmp_path / name
+    path.write_bytes(content)
+    assert yaml.safe_load(content)["controller"]["omega_c"] == 9.0
+    capsys.readouterr()
+    assert main(["run", str(path), "--set", "duration=2.0", "--json"]) == 0
+    assert '"status": "ok"' in capsys.readouterr().out
 
 
-def test_download_data_sends_the_plot_window_as_csv(dash):
+def test_download_data_sends_the_plot_window_as_csv(dash, dash_client):
     """Download data sends the shown window as CSV: a header naming columns and units, rows within the window."""
-    c = ViserTestClient(dash.port)
-    try:
-        assert wait_for(lambda: dash.loop.sim.t > 1.0)
-        c.click("Download data (CSV of the plot window)")
-        name, content = _transfer(c)
-        lines = content.decode().splitlines()
-        assert name.endswith(".csv") and lines[0].startswith("t [s],q1 [rad]") and len(lines) > 20
-        t = np.array([float(ln.split(",")[0]) for ln in lines[1:]])
-        assert np.all(np.diff(t) > 0) and t[-1] - t[0] <= 10.0
-    finally:
-        c.close()
+    c = dash_client
+    assert wait_for(lambda: dash.loop.sim.t > 1.0)
+    c.click("Download data (CSV of the plot window)")
+    name, content = _transfer(c)
+    lines = content.decode().splitlines()
+    assert name.endswith(".csv") and lines[0].startswith("t [s],q1 [rad]") and len(lines) > 20
+    t = np.array([float(ln.split(",")[0]) for ln in lines[1:]])
+    assert np.all(np.diff(t) > 0) and t[-1] - t[0] <= 10.0
 
 
-def test_plot_window_choice_changes_the_window_sent(dash):
+def test_plot_window_choice_changes_the_window_sent(dash, dash_client):
     """Plot window 5 s sends at most 5 s of samples."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.set_gui("Plot window", "5 s")
-        c.set_gui("Speed", "×4")
-        assert wait_for(lambda: dash.loop.window_s == 5.0)
-        assert wait_for(lambda: dash.loop.sim.t > 7.0, timeout=15)
-        win = dash.loop.plots.window(dash.loop.window_s)
-        assert win["t"][-1] - win["t"][0] <= 5.0 and len(win["t"]) <= 200
-    finally:
-        c.close()
+    c = dash_client
+    c.set_gui("Plot window", "5 s")
+    c.set_gui("Speed", "×4")
+    assert wait_for(lambda: dash.loop.window_s == 5.0)
+    assert wait_for(lambda: dash.loop.sim.t > 7.0, timeout=15)
+    win = dash.loop.plots.window(dash.loop.window_s)
+    assert win["t"][-1] - win["t"][0] <= 5.0 and len(win["t"]) <= 200
 
 
 def test_live_log_is_bounded_in_drag_mode():
@@ -202,28 +184,25 @@ def test_refused_values_are_written_back_to_every_widget(dash):
         b.close()
 
 
-def test_speed_and_slider_floods_through_the_server_lose_nothing(dash):
+def test_speed_and_slider_floods_through_the_server_lose_nothing(dash, dash_client):
     """60 Speed and ωc updates a second for 4 s through the websocket: the loop goes on stepping and ticking,
     raises nothing, ends with the last value sent in force, and its status keeps its measured figure.
     (Coalescing and timing under a flood on a controlled clock: tests/test_dashboard_timing.py; the
     real-time factor under a flood: `l1arm bench`.)"""
-    c = ViserTestClient(dash.port)
-    try:
-        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        speed, omega = c.gui_uuid("Speed"), c.gui_uuid("ωc [rad/s]")
-        t0, ticks0, w0 = dash.loop.sim.t, dash.loop.ticks, time.monotonic()
-        k = 0
-        while time.monotonic() - w0 < 4.0:
-            c.send({"type": "GuiUpdateMessage", "uuid": speed, "updates": {"value": "×1"}})
-            c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 10.0 + (k % 20) * 0.5}})
-            k += 1
-            c.pump(1.0 / 60.0)
-        c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 13.5}})
-        assert wait_for(lambda: dash.loop.settings.controller.omega_c == 13.5, timeout=10)
-        assert dash.loop.sim.t > t0 and dash.loop.ticks > ticks0 and dash.loop.errors == 0
-        assert not dash.loop.halted_reason and "measured ×" in dash.loop.status_text()
-    finally:
-        c.close()
+    c = dash_client
+    c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+    speed, omega = c.gui_uuid("Speed"), c.gui_uuid("ωc [rad/s]")
+    t0, ticks0, w0 = dash.loop.sim.t, dash.loop.ticks, time.monotonic()
+    k = 0
+    while time.monotonic() - w0 < 4.0:
+        c.send({"type": "GuiUpdateMessage", "uuid": speed, "updates": {"value": "×1"}})
+        c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 10.0 + (k % 20) * 0.5}})
+        k += 1
+        c.pump(1.0 / 60.0)
+    c.send({"type": "GuiUpdateMessage", "uuid": omega, "updates": {"value": 13.5}})
+    assert wait_for(lambda: dash.loop.settings.controller.omega_c == 13.5, timeout=10)
+    assert dash.loop.sim.t > t0 and dash.loop.ticks > ticks0 and dash.loop.errors == 0
+    assert not dash.loop.halted_reason and "measured ×" in dash.loop.status_text()
 
 
 def test_unbindable_host_is_a_one_line_error_before_anything_starts(capsys, monkeypatch):
@@ -287,48 +266,42 @@ def test_allowed_origin_lets_a_proxied_dashboard_in():
         app.stop()
 
 
-def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash):
+def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash, dash_client):
     """A 20 MB string sent to the Robot dropdown is refused; the notification quotes at most 80 characters of it."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.set_gui("Robot", "x" * 20_000_000)
-        m = c.until(lambda m: m.get("type") == "NotificationShowMessage" and "refused" in str(m).lower(), timeout=20)
-        assert len(m["props"]["body"]) < 300
-        assert dash.loop.settings.robot == "paper-arm"
-    finally:
-        c.close()
+    c = dash_client
+    c.set_gui("Robot", "x" * 20_000_000)
+    m = c.until(lambda m: m.get("type") == "NotificationShowMessage" and "refused" in str(m).lower(), timeout=20)
+    assert len(m["props"]["body"]) < 300
+    assert dash.loop.settings.robot == "paper-arm"
 
 
-def test_model_based_gains_act_live_and_are_saved(dash, tmp_path, capsys):
+def test_model_based_gains_act_live_and_are_saved(dash, dash_client, tmp_path, capsys):
     """Through the server: choosing slotine-li shows Γ_a and K_D, moving them changes the running
     controller's gains without a reset (same Simulation, time goes on) and the plant's servo follows
     K_D; out-of-range values are clamped; the saved YAML carries the section and `l1arm run` runs it."""
     from app.cli import main
 
-    c = ViserTestClient(dash.port)
-    try:
-        c.set_gui("Task", "trajectory tracking: sinusoid")
-        assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
-        dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
-                           and m.get("props", {}).get("label") == "Controller")["uuid"]  # not the folder
-        c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
-        assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li")
-        sim, t0 = dash.loop.sim, dash.loop.sim.t
-        folder = dash.panel.controller
-        assert folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible
-        c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
-        c.set_gui("K_D [N m s/rad]", 8.0)
-        assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0)
-        assert dash.loop.sim is sim and sim.t > t0 and sim.engine.servo.tolist() == [-8.0]
-        assert wait_for(lambda: folder.handles["gamma_a"].value == 50.0)
-        c.click("Save scenario (YAML for l1arm run)")
-        name, content = _transfer(c)
-        saved = yaml.safe_load(content)["controller"]
-        assert saved["type"] == "slotine-li" and saved["slotine_li"]["gamma_a"] == 50.0 and saved["slotine_li"]["k_d"] == 8.0
-        path = tmp_path / name
-        path.write_bytes(content)
-        capsys.readouterr()
-        assert main(["run", str(path), "--set", "duration=1.0", "--json"]) == 0
-        assert '"controller": "slotine-li"' in capsys.readouterr().out
-    finally:
-        c.close()
+    c = dash_client
+    c.set_gui("Task", "trajectory tracking: sinusoid")
+    assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
+    dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
+                       and m.get("props", {}).get("label") == "Controller")["uuid"]  # not the folder
+    c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
+    assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li")
+    sim, t0 = dash.loop.sim, dash.loop.sim.t
+    folder = dash.panel.controller
+    assert folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible
+    c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
+    c.set_gui("K_D [N m s/rad]", 8.0)
+    assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0)
+    assert dash.loop.sim is sim and sim.t > t0 and sim.engine.servo.tolist() == [-8.0]
+    assert wait_for(lambda: folder.handles["gamma_a"].value == 50.0)
+    c.click("Save scenario (YAML for l1arm run)")
+    name, content = _transfer(c)
+    saved = yaml.safe_load(content)["controller"]
+    assert saved["type"] == "slotine-li" and saved["slotine_li"]["gamma_a"] == 50.0 and saved["slotine_li"]["k_d"] == 8.0
+    path = tmp_path / name
+    path.write_bytes(content)
+    capsys.readouterr()
+    assert main(["run", str(path), "--set", "duration=1.0", "--json"]) == 0
+    assert '"controller": "slotine-li"' in capsys.readouterr().out

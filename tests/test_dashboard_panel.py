@@ -8,53 +8,47 @@ from app.dashboard.allowed_values import MODE_LABELS, MODES
 from app.dashboard.settings import Settings
 from controllers import CONTROLLER_TYPES
 from tests.headless_loop import headless, run
-from tests.viser_client import ViserTestClient, free_port, wait_for
+from tests.viser_client import free_port, wait_for
 
 
-def test_halt_notice_closes_on_reset_and_task_change_and_resume_says_why(dash):
+def test_halt_notice_closes_on_reset_and_task_change_and_resume_says_why(dash, dash_client):
     """After a halt: Play says why it cannot resume; Reset and a new task remove the red notice and run."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.set_gui("Task", MODE_LABELS["sinusoid"])
-        assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
-        c.set_gui("Speed", "×8")
-        c.set_gui("Delay [ms]", 400.0)
-        assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
-        note = c.until(lambda m: m.get("type") == "NotificationShowMessage" and "diverged" in str(m))
-        play = c.gui_uuid_any("❚❚ Pause", "▶ Play")
-        c.send({"type": "GuiUpdateMessage", "uuid": play, "updates": {"value": True}})
-        c.until(lambda m: m.get("type") == "NotificationShowMessage" and "Cannot resume" in str(m))
-        assert dash.loop.paused
-        c.set_gui("Delay [ms]", 0.0)
-        c.click("Reset")
-        c.until(lambda m: m.get("type") == "RemoveNotificationMessage" and m.get("uuid") == note["uuid"])
-        assert wait_for(lambda: not dash.loop.paused and dash.loop.sim.t > 0.5, timeout=10)
-        c.set_gui("Delay [ms]", 400.0)
-        assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
-        c.set_gui("Task", MODE_LABELS["step"])  # a new task after a halt runs, it does not start paused
-        assert wait_for(lambda: dash.loop.settings.mode == "step" and not dash.loop.paused
-                        and dash.loop.sim.t > 0.5, timeout=10)
-    finally:
-        c.close()
+    c = dash_client
+    c.set_gui("Task", MODE_LABELS["sinusoid"])
+    assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
+    c.set_gui("Speed", "×8")
+    c.set_gui("Delay [ms]", 400.0)
+    assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
+    note = c.until(lambda m: m.get("type") == "NotificationShowMessage" and "diverged" in str(m))
+    play = c.gui_uuid_any("❚❚ Pause", "▶ Play")
+    c.send({"type": "GuiUpdateMessage", "uuid": play, "updates": {"value": True}})
+    c.until(lambda m: m.get("type") == "NotificationShowMessage" and "Cannot resume" in str(m))
+    assert dash.loop.paused
+    c.set_gui("Delay [ms]", 0.0)
+    c.click("Reset")
+    c.until(lambda m: m.get("type") == "RemoveNotificationMessage" and m.get("uuid") == note["uuid"])
+    assert wait_for(lambda: not dash.loop.paused and dash.loop.sim.t > 0.5, timeout=10)
+    c.set_gui("Delay [ms]", 400.0)
+    assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
+    c.set_gui("Task", MODE_LABELS["step"])  # a new task after a halt runs, it does not start paused
+    assert wait_for(lambda: dash.loop.settings.mode == "step" and not dash.loop.paused
+                    and dash.loop.sim.t > 0.5, timeout=10)
 
 
-def test_status_has_fixed_height_and_shows_time_to_the_millisecond(dash):
+def test_status_has_fixed_height_and_shows_time_to_the_millisecond(dash, dash_client):
     """The status area always holds three rows in a fixed box; Step (one period) changes the shown time by 1 ms."""
     from app.dashboard.panel import STATUS_LINES
 
-    c = ViserTestClient(dash.port)
-    try:
-        assert wait_for(lambda: dash.loop.sim.t > 0.5)
-        assert dash.panel.status.content.count('height:1.5em') == STATUS_LINES
-        c.send({"type": "GuiUpdateMessage", "uuid": c.gui_uuid_any("❚❚ Pause", "▶ Play"), "updates": {"value": True}})
-        assert wait_for(lambda: dash.loop.paused)
-        t0 = dash.loop.sim.t
-        c.click("Step (one period)")
-        assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t0 + 0.001))
-        assert wait_for(lambda: f"t = {t0 + 0.001:.3f} s" in dash.panel.status.content)
-        assert dash.panel.status.content.count('height:1.5em') == STATUS_LINES
-    finally:
-        c.close()
+    c = dash_client
+    assert wait_for(lambda: dash.loop.sim.t > 0.5)
+    assert dash.panel.status.content.count('height:1.5em') == STATUS_LINES
+    c.send({"type": "GuiUpdateMessage", "uuid": c.gui_uuid_any("❚❚ Pause", "▶ Play"), "updates": {"value": True}})
+    assert wait_for(lambda: dash.loop.paused)
+    t0 = dash.loop.sim.t
+    c.click("Step (one period)")
+    assert wait_for(lambda: dash.loop.sim.t == pytest.approx(t0 + 0.001))
+    assert wait_for(lambda: f"t = {t0 + 0.001:.3f} s" in dash.panel.status.content)
+    assert dash.panel.status.content.count('height:1.5em') == STATUS_LINES
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -103,34 +97,28 @@ def test_every_controller_type_names_the_gains_it_uses():
     assert all(CONTROLLER_NOTES[k] for k in CONTROLLER_TYPES if k != "l1")
 
 
-def test_save_and_download_save_at_once_and_their_note_closes_itself(dash):
+def test_save_and_download_save_at_once_and_their_note_closes_itself(dash, dash_client):
     """Save scenario and Download data each start a download saved at once (no link left in a notification
     that never closes) and show one note that closes itself within seconds."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        for button, name in (("Save scenario (YAML for l1arm run)", ".yaml"),
-                             ("Download data (CSV of the plot window)", ".csv")):
-            c.click(button)
-            start = c.until(lambda m: m.get("type") == "FileTransferStartDownload" and m["filename"].endswith(name))
-            assert start["save_immediately"] is True
-            note = c.until(lambda m: m.get("type") == "NotificationShowMessage" and start["filename"] in str(m))
-            assert note["props"]["auto_close_seconds"] is not None and note["props"]["auto_close_seconds"] <= 5.0
-    finally:
-        c.close()
+    c = dash_client
+    c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+    for button, name in (("Save scenario (YAML for l1arm run)", ".yaml"),
+                         ("Download data (CSV of the plot window)", ".csv")):
+        c.click(button)
+        start = c.until(lambda m: m.get("type") == "FileTransferStartDownload" and m["filename"].endswith(name))
+        assert start["save_immediately"] is True
+        note = c.until(lambda m: m.get("type") == "NotificationShowMessage" and start["filename"] in str(m))
+        assert note["props"]["auto_close_seconds"] is not None and note["props"]["auto_close_seconds"] <= 5.0
 
 
-def test_h_hides_both_side_panels_and_brings_them_back(dash):
+def test_h_hides_both_side_panels_and_brings_them_back(dash, dash_client):
     """The H command minimizes the control panel and the plots panel (two collapse messages), and again
     expands both."""
-    c = ViserTestClient(dash.port)
-    try:
-        c.until(lambda m: m.get("type") == "ReplayDoneMessage")
-        for collapsed in (True, False):
-            c.messages.clear()
-            dash.toggle_panels()
-            assert dash.panels_hidden is collapsed
-            c.until(lambda m: sum(1 for x in c.messages if x.get("type") == "GuiSetPanelCollapsedMessage"
-                                  and x.get("collapsed") is collapsed) >= 2)
-    finally:
-        c.close()
+    c = dash_client
+    c.until(lambda m: m.get("type") == "ReplayDoneMessage")
+    for collapsed in (True, False):
+        c.messages.clear()
+        dash.toggle_panels()
+        assert dash.panels_hidden is collapsed
+        c.until(lambda m: sum(1 for x in c.messages if x.get("type") == "GuiSetPanelCollapsedMessage"
+                              and x.get("collapsed") is collapsed) >= 2)
