@@ -128,3 +128,16 @@ def test_a_fork_retuned_alike_goes_on_bit_for_bit_as_the_original(kind, gains):
         for _ in range(500):
             sim.step()
     assert loop.sim.status == "ok" and _same(loop.sim, fork) == []
+
+
+def test_each_frame_is_the_state_one_period_after_the_plot_sample_taken_with_it():
+    """The plot sample is the record of period k − 1 (stamped (k − 1) dt), the frame the state after it:
+    a rewound chart ends exactly one control period before the frame's time (history.Frame)."""
+    loop = headless(mode="sinusoid")
+    run(loop, 1.0)
+    t = loop.plots.window(1.0, None)["t"]
+    frames = list(loop.rewind.history.frames)
+    assert len(frames) == len(t) > 10
+    dt = loop.sim.dt
+    for frame, sample_t in zip(frames, t):
+        assert frame.snap.t == pytest.approx(frame.k * dt) and float(sample_t) == pytest.approx(frame.snap.t - dt, abs=1e-6)

@@ -36,7 +36,13 @@ SNAPSHOT_S = 1.0  # [s] between full-state snapshots: at most this much is re-si
 
 @dataclass(frozen=True)
 class Frame:
-    """What the scene showed at period ``k`` (``snap``), and the settings then in force."""
+    """What the scene showed at period ``k`` (``snap``), and the settings then in force.
+
+    The snapshot is the state after step k (``snap.t`` = k dt); the plot sample taken with it is the
+    record of period k − 1 (q at its start, the u applied during it), stamped (k − 1) dt as in
+    ``l1arm run``'s CSV. So a rewound chart ends one control period (1 ms) before the arm's time: both
+    are exact, the record is of the period that led to the state shown.
+    """
 
     k: int
     snap: Snapshot

@@ -205,7 +205,8 @@ class SimulationLoop:
         return done
 
     def sample_plots(self) -> None:
-        """The plot ring's sample of this period: the main run's and the ghost's (in lockstep)."""
+        """The plot ring's sample of this period: the main run's and the ghost's (in lockstep); with it the
+        history's frame (its snapshot one period after the sample's record: history.Frame)."""
         if self.plots.maybe_add(self.sim, self.ghost.sim):
             self.rewind.history.add_frame(self.sim.k, self.snapshot(), self.settings)
 
