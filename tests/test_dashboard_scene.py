@@ -83,3 +83,23 @@ def test_camera_frames_each_robot_by_its_own_size_in_any_view(aspect):
         lo, hi = home_points(r).min(axis=0), home_points(r).max(axis=0)
         angles[robot] = 0.5 * np.linalg.norm(hi - lo) / distance
     assert max(angles.values()) == pytest.approx(min(angles.values()), rel=1e-9), angles
+
+
+def test_while_a_robot_loads_the_status_margin_and_plots_say_so_and_then_name_it(dash, dash_client):
+    """Picking ur5: while its meshes load, the status, the margin label and the plots' folder say
+    "loading ur5" (not the paper arm's figures); once loaded, the folder is "Live" again, the charts
+    have ur5's 6 joints and the margin label names ur5."""
+    seen = []
+    set_robot = dash.scene.set_robot
+
+    def spy(robot, mode, p_ee):
+        seen.append((dash.panel.status.content, dash.panel.margin_label.content, dash.plots_tab.label))
+        set_robot(robot, mode, p_ee)
+
+    dash.scene.set_robot = spy
+    assert wait_for(lambda: dash.loop.sim.t > 0.5)
+    dash_client.set_gui("Robot", "ur5")
+    assert wait_for(lambda: dash.loop.sim.robot.name == "ur5" and dash.plots.n == 6, timeout=30)
+    status, margin, folder = seen[-1]
+    assert "loading ur5…" in status and margin == "delay margin: after ur5 loads…" and "loading ur5" in folder
+    assert wait_for(lambda: dash.plots_tab.label == "Live" and "ur5" in dash.panel.margin_label.content)

@@ -19,7 +19,7 @@ from .margin.map import MarginMap
 from .margin.map_view import MarginMapView
 from .origin import OriginPolicy, checked_serve
 from .panel import WINDOW_LABELS, Panel
-from .allowed_values import flag
+from .allowed_values import MODE_LABELS, flag
 from .settings import Settings
 from .plot_buffer import points_for
 from .plots import PlotsView
@@ -29,6 +29,7 @@ from .viser_internals import install_strict_checkboxes
 
 CONTROL_WIDTH_PX = 310
 PLOTS_WIDTH_PX = 440
+PLOTS_LABEL = "Live"  # the plots' folder ("Live — loading ur5…" while a robot or task loads)
 
 
 def _set_content(handle, text: str) -> None:
@@ -54,11 +55,22 @@ class _View:
         self._halt_notes: list = []
         self._ghost_on = False  # the plots draw the ghost's series
 
+    def loading(self, settings, changed) -> None:
+        """A new task or robot is being built (meshes: seconds): the status, the margin label and the
+        plots say so at once, not the figures of the run on its way out."""
+        what = settings.robot if "robot" in changed else MODE_LABELS[settings.mode]
+        app = self.app
+        app.panel.set_status([f"loading {what}…", "", ""])
+        app.margin_view.hold(f"delay margin: after {what} loads…")
+        app.plots_tab.label = f"Live — loading {what}…"
+
     def robot_changed(self, sim, settings) -> None:
         app = self.app
         moved = app.scene.robot is not sim.robot
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
         app.plots.build(sim.robot.nv, self._ghost_on)
+        if app.plots_tab.label != PLOTS_LABEL:
+            app.plots_tab.label = PLOTS_LABEL
         if moved:
             app.scene.frame(app.server.get_clients().values())
 
@@ -110,7 +122,8 @@ class _View:
 
     def settings_applied(self, settings) -> None:
         self.app.panel.settings_applied(settings)
-        self.app.margin.request(settings)
+        self.app.margin.request(settings)  # shown once released: the new settings' margin, no flash of the old
+        self.app.margin_view.release()
         if self.app.margin_map is not None:
             self.app.margin_map.show(settings)
 
@@ -148,7 +161,7 @@ class DashboardApp:
         with self.plots_panel.add_tab("Plots"):
             self.window = gui.add_dropdown("Plot window", options=list(WINDOW_LABELS), initial_value="10 s")
             self.rms = gui.add_markdown("")  # the running RMS of q − qd since Reset, main run and ghost
-            self.plots_tab = gui.add_folder("Live", expand_by_default=True)
+            self.plots_tab = gui.add_folder(PLOTS_LABEL, expand_by_default=True)
         self.plots_panel.dock_right()
         self.plots_panel.set_width(PLOTS_WIDTH_PX)
         self.hud_panel = gui.add_panel()  # the 3D view's top-left corner: time and the real-time factor

@@ -133,6 +133,7 @@ class SimulationLoop:
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
+                self.view.loading(self.settings, changed)
                 self.rebuild()
             else:
                 self._apply_live(changed, old)

@@ -8,6 +8,7 @@ the search, so a number is never read as another setting's.
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 from .service import MarginState
@@ -118,11 +119,27 @@ class MarginView:
         self.slider = slider_handle
         self._clock = clock
         self.shown: MarginState = MarginState()
+        self._lock = threading.Lock()  # the margin service's thread shows, the simulation thread holds
+        self._held = ""  # while non-empty, the label says this (a task or robot loading) instead
 
     def show(self, state: MarginState) -> None:
-        self.shown = state
-        text = margin_text(state, self._clock())
-        if self.label.content != text:
-            self.label.content = text
-        set_slider_marks(self.slider, margin_marks(state))  # viser 1.1.1 has no public setter
+        with self._lock:
+            self.shown = state
+            text = self._held or margin_text(state, self._clock())
+            if self.label.content != text:
+                self.label.content = text
+            if not self._held:
+                set_slider_marks(self.slider, margin_marks(state))  # viser 1.1.1 has no public setter
+
+    def hold(self, text: str) -> None:
+        """Say ``text`` until ``release``: the margin shown is for settings on their way out."""
+        with self._lock:
+            self._held = text
+            if self.label.content != text:
+                self.label.content = text
+
+    def release(self) -> None:
+        with self._lock:
+            self._held = ""
+        self.show(self.shown)
 
