@@ -72,3 +72,24 @@ def test_a_zero_or_round_off_signal_is_drawn_flat_on_a_readable_axis():
         assert hi - lo >= 1.0
     finally:
         app.stop()
+
+
+@pytest.mark.parametrize("samples", [0, 1])
+def test_a_window_of_under_two_samples_blanks_the_charts(samples):
+    """After a Reset while paused the window has 0 or 1 sample: every chart drops the previous run's
+    data (only NaN beyond the time column), its x range starts at the new run's first sample."""
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        n = 3
+
+        def win(t):
+            z = np.ones((len(t), n), dtype=np.float32)
+            return {"t": t, "q": z, "qd": z, "u": z, "r_tilde": z, "force": t * 0 + 1, "speed": t * 0 + 1}
+
+        app.plots.update(win(np.linspace(0.0, 12.0, 100, dtype=np.float32)), 0.05, 0.05, window_s=10.0)
+        app.plots.update(win(np.zeros(samples, dtype=np.float32)), 0.05, 0.05, window_s=10.0)
+        for key, handle in app.plots.handles.items():
+            assert all(np.all(np.isnan(np.asarray(c))) for c in handle.data[1:]), key
+            assert tuple(handle.scales["x"]["range"]) == (0.0, 10.0), key
+    finally:
+        app.stop()

@@ -135,6 +135,18 @@ class PlotsView:
     def _r_title(self) -> str:
         return f"{R_TILDE_TITLE} [{'rad/s' if self._r_exp == 0 else f'10^{self._r_exp} rad/s'}]"
 
+    def _blank(self, n: int, ghost: bool, t0: float, window_s: float) -> None:
+        """Every chart empty (NaN series) on the x range [t0, t0 + window_s] [s]."""
+        self.build(n, ghost)
+        t = np.full(2, t0, dtype=np.float32)
+        nan = np.full(2, np.nan, dtype=np.float32)
+        x = (t0, t0 + window_s)
+        with self.server.atomic():
+            for key, handle in self.handles.items():
+                handle.data = tuple([t] + [nan] * (len(handle.data) - 1))
+                self._x[key] = x
+                handle.scales = _scales(x, self._ranges.get(key, (-1.0, 1.0)))
+
     def _set_ranges(self, key: str, cols: list[np.ndarray], x: tuple[float, float]) -> None:
         """Send the chart's x range and its y range (kept unless the data left it) where they changed."""
         finite = [f for f in (c[np.isfinite(c)] for c in cols) if f.size]  # a frozen ghost's gap is NaN
@@ -152,9 +164,12 @@ class PlotsView:
         """Push a window (``window_s`` [s]: the plot window, the x axis's width); ``ghost``: a ghost
         runs (its series are drawn)."""
         t = win["t"]
-        if len(t) < 2 or not self.handles:
+        if not self.handles:
             return
         n = win["q"].shape[1]
+        if len(t) < 2:  # a run just restarted (Reset while paused): no line yet, none of the last run's
+            self._blank(n, ghost, float(t[0]) if len(t) else 0.0, window_s)
+            return
         rebuild = (self.n, self.ghost) != (n, ghost)
         q_cols = []
         for j in range(n):
