@@ -86,20 +86,23 @@ def test_camera_frames_each_robot_by_its_own_size_in_any_view(aspect):
 
 
 def test_while_a_robot_loads_the_status_margin_and_plots_say_so_and_then_name_it(dash, dash_client):
-    """Picking ur5: while its meshes load, the status, the margin label and the plots' folder say
-    "loading ur5" (not the paper arm's figures); once loaded, the folder is "Live" again, the charts
+    """Picking ur5: while its meshes load, the camera is already framed on it and the status, the margin
+    label and the plots' folder say "loading ur5" (not the paper arm's figures); once loaded, the folder is "Live" again, the charts
     have ur5's 6 joints and the margin label names ur5."""
     seen = []
     set_robot = dash.scene.set_robot
 
     def spy(robot, mode, p_ee):
-        seen.append((dash.panel.status.content, dash.panel.margin_label.content, dash.plots_tab.label))
+        cam = next(iter(dash.server.get_clients().values())).camera
+        framed = np.allclose(cam.position, camera_pose(robot, cam.fov, cam.aspect)[0], atol=1e-6)
+        seen.append((dash.panel.status.content, dash.panel.margin_label.content, dash.plots_tab.label, framed))
         set_robot(robot, mode, p_ee)
 
     dash.scene.set_robot = spy
     assert wait_for(lambda: dash.loop.sim.t > 0.5)
     dash_client.set_gui("Robot", "ur5")
     assert wait_for(lambda: dash.loop.sim.robot.name == "ur5" and dash.plots.n == 6, timeout=30)
-    status, margin, folder = seen[-1]
+    status, margin, folder, framed = seen[-1]
+    assert framed  # the camera is on ur5 before its meshes load (they appear in view, not huge in the old framing)
     assert "loading ur5…" in status and margin == "delay margin: after ur5 loads…" and "loading ur5" in folder
     assert wait_for(lambda: dash.plots_tab.label == "Live" and "ur5" in dash.panel.margin_label.content)

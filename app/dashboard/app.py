@@ -66,13 +66,12 @@ class _View:
 
     def robot_changed(self, sim, settings) -> None:
         app = self.app
-        moved = app.scene.robot is not sim.robot
+        if app.scene.robot is not sim.robot:  # framed first: its meshes appear, over seconds, in view
+            app.scene.frame(app.server.get_clients().values(), sim.robot)
         app.scene.set_robot(sim.robot, settings.mode, sim.ee_position)
         app.plots.build(sim.robot.nv, self._ghost_on)
         if app.plots_tab.label != PLOTS_LABEL:
             app.plots_tab.label = PLOTS_LABEL
-        if moved:
-            app.scene.frame(app.server.get_clients().values())
 
     def draw(self, snap, trail=None) -> None:
         self.app.scene.draw(snap, time.perf_counter(), trail)

@@ -144,13 +144,14 @@ class SceneView:
         """The robot the scene shows (None before the first)."""
         return self._robot
 
-    def frame(self, clients) -> None:
-        """Point every given client's camera at the robot, framed for that client's view (on load, robot
-        change and Reset view: framing.py)."""
-        if self._robot is None:
+    def frame(self, clients, robot=None) -> None:
+        """Point every given client's camera at ``robot`` (default: the one shown), framed for that
+        client's view (on load, robot change — before its meshes load — and Reset view: framing.py)."""
+        robot = robot if robot is not None else self._robot
+        if robot is None:
             return
         for client in clients:
-            pos, look = camera_pose(self._robot, client.camera.fov, client.camera.aspect)
+            pos, look = camera_pose(robot, client.camera.fov, client.camera.aspect)
             with client.atomic():
                 client.camera.up_direction = (0.0, 0.0, 1.0)
                 client.camera.position = pos
