@@ -141,3 +141,25 @@ def test_each_frame_is_the_state_one_period_after_the_plot_sample_taken_with_it(
     dt = loop.sim.dt
     for frame, sample_t in zip(frames, t):
         assert frame.snap.t == pytest.approx(frame.k * dt) and float(sample_t) == pytest.approx(frame.snap.t - dt, abs=1e-6)
+
+
+def test_a_setting_changed_while_rewound_carries_into_the_branch():
+    """Sinusoid, rewound 2 s, the delay set to 120 ms, then Branch: the branch resumes at that period with
+    the 120 ms delay in force (ramping in from the branch point), the original as the ghost keeps its
+    past bit for bit, and the two differ once the delay acts."""
+    loop = headless(mode="sinusoid")
+    run(loop, 4.0)
+    loop.inbox.command("pause")
+    loop.inbox.command("scrub:-2")
+    loop.apply_pending()
+    frame = loop.rewind.frame
+    loop.inbox.put("delay_ms", 120.0)
+    loop.inbox.command("branch")
+    loop.apply_pending()
+    assert loop.sim.k == frame.k and loop.settings.delay_ms == 120.0 and loop.delay_goal == pytest.approx(0.12)
+    assert np.array_equal(loop.sim.plant.q_pin, frame.snap.q_pin)
+    loop.inbox.command("resume")
+    loop.apply_pending()
+    run(loop, 1.0)
+    assert loop.sim.delay_seconds == pytest.approx(0.12)
+    assert not np.allclose(loop.sim.plant.q_pin, loop.ghost.sim.plant.q_pin, atol=1e-6)

@@ -68,8 +68,8 @@ class Panel:
                                                 initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
             self.rewind = gui.add_slider("Rewind [s]", min=-HISTORY_S, max=0.0, step=PLOT_SAMPLE_S, initial_value=0.0,
                                          hint="Pauses and shows the run that many seconds ago (← / → step 20 ms)")
-            self.branch = gui.add_button("Branch from here", hint="Resume from the instant shown (change a setting "
-                                         "first); the original run goes on as the ghost")
+            self.branch = gui.add_button("Branch from here", hint="Resume from the instant shown with the settings on "
+                                         "the panel (change one before or after); the original run goes on as the ghost")
             self.history_note = gui.add_markdown("")
         with gui.add_folder("Task and robot"):
             self._add("mode", gui.add_dropdown("Task", options=[MODE_LABELS[m] for m in MODES],

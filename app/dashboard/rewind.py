@@ -6,9 +6,12 @@ Owned by the simulation thread (``SimulationLoop.rewind``); the history itself i
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from .ghost import GhostSettings
 from .history import Frame, History
 from .running_rms import RunningRms
+from .settings import REBUILD
 
 
 class Rewind:
@@ -74,11 +77,13 @@ def rewind_command(loop, cmd: str) -> None:
 
 def branch(loop) -> None:
     """Resume from the instant shown: the exact state of that period (re-simulated from the last
-    snapshot), its settings; the original goes on as the ghost, replaying its own inputs."""
+    snapshot) with the settings on the panel (those of that period, and any changed while rewound,
+    applied there as a live change); the original goes on as the ghost, replaying its own inputs."""
     frame, history = loop.rewind.frame, loop.rewind.history
     if frame is None:
         loop.view.notify("Branch from here", "Rewind first: pause, then ← or the History slider.")
         return
+    wanted = loop.settings  # the panel's settings now: a change made while rewound carries into the branch
     sim, settings = history.state_at(frame.k)
     original = GhostSettings(on=True, controller=loop.settings.controller)
     loop.ghost.start_original(sim.fork(), history.inputs_after(frame.k), original, sim.t)
@@ -88,9 +93,14 @@ def branch(loop) -> None:
     loop.rms = RunningRms(sim.robot.nv)  # since the branch
     history.truncate(frame.k)
     loop.rewind.frame = None
+    changed = {f.name for f in fields(settings) if getattr(settings, f.name) != getattr(wanted, f.name)} - REBUILD
+    if changed:  # applied at the branch point as a live change (logged: the branch's first input)
+        loop.settings = wanted
+        loop._apply_live(changed, settings)
     loop.good = loop.snapshot()
     loop.view.clear_halt_notices()
-    loop.view.settings_applied(settings)
+    loop.view.settings_applied(loop.settings)
     loop.view.ghost_applied(loop.ghost)
-    loop.view.notify("Branched", f"The run goes on from t = {sim.t:.3f} s (change a setting, then ▶ Play); "
+    loop.view.notify("Branched", f"The run goes on from t = {sim.t:.3f} s with the panel's settings (change one now or "
+                                 "before, then ▶ Play); "
                                  "the original run is the ghost.")
