@@ -50,6 +50,8 @@ class PushSource:
         return self.engine.k < self.until_k
 
     def external_torque(self):
+        if self.drag is None and not self.active:  # between pushes: the task's own, at no extra cost
+            return self.task.external_torque()
         tau = self.task.external_torque()
         n = self.engine.plant.q.shape[1]
         tau = np.zeros((1, n)) if tau is None else np.array(tau, dtype=float).reshape(1, n)
