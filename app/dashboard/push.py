@@ -35,6 +35,8 @@ class PushSource:
         self.until_k = -1  # the pulse acts on the periods before this one
         self.drag: LinkDrag | None = None  # a Ctrl-drag on a link under way (perturb.py)
         self._data = kinematics.robot.model.createData()  # the drag's own kinematics
+        self._zero = np.zeros((1, kinematics.robot.nv))  # [N m] no external torque
+        self._zero.setflags(write=False)
 
     def __getattr__(self, name):  # everything else is the task's (deepcopy sees no task until it is set)
         if name in ("task", "__deepcopy__", "__getstate__", "__setstate__") or name.startswith("__"):
@@ -50,10 +52,10 @@ class PushSource:
         return self.engine.k < self.until_k
 
     def external_torque(self):
-        if self.drag is None and not self.active:  # between pushes: the task's own, at no extra cost
-            return self.task.external_torque()
         tau = self.task.external_torque()
-        n = self.engine.plant.q.shape[1]
+        if self.drag is None and not self.active:  # between pushes: the task's own, or zero (never None:
+            return self._zero if tau is None else tau  # the plant would keep the pulse's last torque)
+        n = self._zero.shape[1]
         tau = np.zeros((1, n)) if tau is None else np.array(tau, dtype=float).reshape(1, n)
         if self.active:
             _, J = self.kinematics.ee_position_and_jacobian(self.engine.plant.q[0])
