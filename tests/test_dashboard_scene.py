@@ -44,7 +44,7 @@ def test_camera_frames_every_robot_on_load_and_on_robot_change_and_reset_view(da
             assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6), timeout=20)  # after the meshes
         client.camera.position = (5.0, 5.0, 5.0)
         c.click("Reset view")
-        assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6))
+        assert wait_for(lambda: np.allclose(client.camera.position, pos, atol=1e-6)), (client.camera.position, pos)
     finally:
         c.close()
 
@@ -106,3 +106,29 @@ def test_while_a_robot_loads_the_status_margin_and_plots_say_so_and_then_name_it
     assert framed  # the camera is on ur5 before its meshes load (they appear in view, not huge in the old framing)
     assert "loading ur5…" in status and margin == "delay margin: after ur5 loads…" and "loading ur5" in folder
     assert wait_for(lambda: dash.plots_tab.label == "Live" and "ur5" in dash.panel.margin_label.content)
+
+
+def test_a_view_that_changes_shape_is_framed_again_unless_the_user_moved_the_camera(dash, dash_client):
+    """The first camera message can come before the side panels dock (a wide view): when the view then
+    narrows, the framing follows; once the user has moved the camera, a new shape leaves it alone."""
+    assert wait_for(lambda: len(dash.server.get_clients()) == 1)
+    client = next(iter(dash.server.get_clients().values()))
+    robot = dash.loop.sim.robot
+    wide = camera_pose(robot, client.camera.fov, client.camera.aspect)
+    assert wait_for(lambda: np.allclose(client.camera.position, wide[0], atol=1e-6))
+
+    def view(position, look_at, width, height):
+        dash_client.send({"type": "ViewerCameraMessage", "wxyz": (1.0, 0.0, 0.0, 0.0), "position": position,
+                          "fov": client.camera.fov, "near": 0.01, "far": 100.0, "image_height": height,
+                          "image_width": width, "look_at": look_at, "up_direction": (0.0, 0.0, 1.0)})
+
+    view(wide[0], wide[1], 500, 800)  # the panels docked: the view is narrow now
+    narrow = camera_pose(robot, client.camera.fov, 500 / 800)
+    assert wait_for(lambda: np.allclose(client.camera.position, narrow[0], atol=1e-6))
+    moved = (2.0, -2.0, 1.0)
+    view(moved, narrow[1], 500, 800)  # the user orbits
+    assert wait_for(lambda: np.allclose(client.camera.position, moved, atol=1e-6))
+    view(moved, narrow[1], 1200, 800)  # then the window grows
+    assert wait_for(lambda: client.camera.aspect == 1.5)
+    assert not wait_for(lambda: not np.allclose(client.camera.position, moved, atol=1e-6), timeout=2.0), \
+        (client.camera.position, client.camera.aspect, dash.scene._framed)

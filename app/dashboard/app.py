@@ -193,6 +193,7 @@ class DashboardApp:
 
         @server.on_client_connect
         def _(client) -> None:
+            self.scene.watch(client)
             self.scene.frame([client])
 
         panel.reset_view.on_click(lambda event: self.scene.frame([event.client]))

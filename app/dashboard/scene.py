@@ -18,6 +18,7 @@ FLOOR_OPACITY = 0.8
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
+ASPECT_CHANGE = 0.05  # a view whose width / height changed by more than this is framed again (if untouched)
 PUSH_N_SHOWN = 20.0  # [N] a pull of this force is drawn PUSH_LENGTH long
 
 
@@ -36,6 +37,8 @@ class SceneView:
         self.good_wrist: np.ndarray | None = None  # the last accepted gizmo position [m]
         self.drags = 0
         self.pulls = 0  # Ctrl-drags begun on the arm's links
+        self._frame_robot = None  # the robot the camera frames (set before its meshes load)
+        self._framed: dict[int, tuple] = {}  # client id -> (robot, aspect, position [m]) of its last framing
         self.reach = 0.5
         scene = server.scene
         self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
@@ -147,15 +150,33 @@ class SceneView:
     def frame(self, clients, robot=None) -> None:
         """Point every given client's camera at ``robot`` (default: the one shown), framed for that
         client's view (on load, robot change — before its meshes load — and Reset view: framing.py)."""
-        robot = robot if robot is not None else self._robot
+        if robot is not None:
+            self._frame_robot = robot  # the robot on its way in (Reset view during its load frames it too)
+        robot = self._frame_robot or self._robot
         if robot is None:
             return
         for client in clients:
-            pos, look = camera_pose(robot, client.camera.fov, client.camera.aspect)
+            cam = client.camera
+            pos, look = camera_pose(robot, cam.fov, cam.aspect)
+            self._framed[client.client_id] = (robot, cam.aspect, np.array(pos))
             with client.atomic():
-                client.camera.up_direction = (0.0, 0.0, 1.0)
-                client.camera.position = pos
-                client.camera.look_at = look
+                cam.up_direction = (0.0, 0.0, 1.0)
+                cam.position = pos
+                cam.look_at = look
+
+    def watch(self, client) -> None:
+        """Frame ``client`` again when its view changes shape (the side panels docking after the first
+        camera message, H, a resized window) as long as the camera is where the framing put it."""
+        client.camera.on_update(lambda _cam, c=client: self._on_camera(c))
+
+    def _on_camera(self, client) -> None:
+        framed = self._framed.get(client.client_id)
+        if framed is None:
+            return
+        robot, aspect, pos = framed
+        cam = client.camera
+        if abs(cam.aspect / aspect - 1.0) > ASPECT_CHANGE and np.allclose(cam.position, pos, atol=1e-3):
+            self.frame([client], robot)
 
     def _remove_robot(self) -> None:
         if self._vis is not None:
