@@ -58,3 +58,31 @@ def test_every_chart_x_range_holds_its_data_after_task_window_reset_and_ghost_ch
             assert _off_their_data(page, 5.0) == []
     finally:
         app.stop()
+
+
+#: each chart's box and its legend's box and overflow (viser's uPlot testpoints)
+LEGENDS_JS = """() => Object.values((window.__viserTestpoints || {}).uplots || {}).map(v => {
+    const root = v.chart.root.getBoundingClientRect(), l = v.chart.root.querySelector('.u-legend');
+    const box = l.getBoundingClientRect();
+    return {title: v.chart.root.querySelector('.u-title').textContent, inside: box.left >= root.left - 0.5
+            && box.right <= root.right + 0.5 && box.bottom <= root.bottom + 0.5,
+            overflow: l.scrollWidth - l.clientWidth, entries: l.querySelectorAll('.u-series').length};})"""
+
+
+def test_at_1280x720_every_legend_of_a_7_joint_arm_with_a_ghost_fits_its_chart():
+    """The widest legends (the panda's 7 joints, q and qd, u and the ghost's g1…g7) lie wholly in their
+    charts at 1280×720 with both side panels, nothing scrolled or cut."""
+    app = DashboardApp(Settings(robot="panda", mode="sinusoid"), host="127.0.0.1", port=free_port(),
+                       test_mode=True, margin_job=cheap_job).start()
+    try:
+        with browser_on(app, 1280, 720) as page:
+            page.get_by_text("Ghost controller", exact=True).first.click()
+            page.get_by_text("Ghost on", exact=True).click()
+            assert wait_for(lambda: app.plots.ghost and app.plots.n == 7, timeout=60)
+            assert wait_for(lambda: len(page.evaluate(LEGENDS_JS)) == 5, timeout=30)
+            time.sleep(1.5)
+            legends = page.evaluate(LEGENDS_JS)
+            assert all(c["entries"] >= 14 for c in legends if c["title"].startswith("adaptive"))  # u1…u7, g1…g7
+            assert all(c["inside"] and c["overflow"] <= 0 for c in legends), legends
+    finally:
+        app.stop()
