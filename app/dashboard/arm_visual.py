@@ -12,7 +12,7 @@ import numpy as np
 import trimesh
 from pinocchio.visualize import ViserVisualizer
 
-GHOST_RGBA = (0.55, 0.35, 0.9, 0.45)  # a purple at 45 % opacity: the main arm shows through it
+GHOST_RGBA = (0.65, 0.3, 0.9, 0.45)  # a purple at 45 % opacity: the main arm shows through it; red enough to stay purple over the slate floor
 
 
 class _OneColourVisualizer(ViserVisualizer):
