@@ -74,7 +74,7 @@ def test_a_push_from_the_page_moves_the_arm_and_the_controller_recovers(app_page
     loop = app.loop
     pick(page, "Task", MODE_LABELS["drag"])
     assert wait_for(lambda: loop.settings.mode == "drag" and loop.sim.mode == "static" and loop.sim.t > 10.0,
-                    timeout=30)
+                    timeout=90)  # 10 s simulated after the branch test's run: ~30 s wall at a real-time factor of 0.3
     n = loop.sim.robot.nv
     error = lambda w: np.max(np.abs(w["q"] - w["qd"]), axis=1)  # noqa: E731
     quiet = float(np.max(error(loop.plots.window(1.0, None))))
