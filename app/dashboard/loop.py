@@ -31,10 +31,10 @@ from .plot_buffer import PlotBuffer, Snapshot
 from .push import PushSource, push
 from .running_rms import RunningRms
 from .rewind import Rewind
-from .run_commands import run_command
+from .run_commands import pull_input, run_command
 from .views import NullView
 from .rtf import Pace
-from .status import status_lines
+from .status import short_reason, status_lines
 
 log = logging.getLogger("l1arm.dashboard")
 
@@ -121,6 +121,7 @@ class SimulationLoop:
         values, commands = self.inbox.take()
         wrist = values.pop("wrist", None)
         attached = values.pop("attached", None)
+        pulled = values.pop("pull", None)
         self.window_s = float(values.pop("window_s", self.window_s))
         if self.ghost.take(values, self.sim, self.settings):  # never touches the main run
             self.view.ghost_applied(self.ghost)  # may load the ghost's meshes for a second: anchor after it
@@ -132,6 +133,7 @@ class SimulationLoop:
             self.settings = old.with_(**values)
             changed = {k for k in values if getattr(old, k) != values[k]}
             if changed & REBUILD:
+                self.view.loading(self.settings, changed)
                 self.rebuild()
             else:
                 self._apply_live(changed, old)
@@ -148,6 +150,8 @@ class SimulationLoop:
                 task.set_attached(a)
             if self._act(lambda sim, a=a: sim.task.set_attached(a)):
                 self.view.attached_applied(a)
+        if pulled is not None:
+            pull_input(self, *pulled)
         for cmd in commands:
             self._command(cmd)
 
@@ -190,7 +194,7 @@ class SimulationLoop:
                 self.rms.add(self.sim.last)
                 done += 1
                 if self.sim.status == "diverged":
-                    self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {self.sim.reason}")
+                    self.halt(f"diverged at t = {self.sim.diverged_at:.3f} s: {short_reason(self.sim.reason)}")
                     break
         except Exception as exc:  # noqa: BLE001 - shown to the user, the server keeps serving
             self.errors += 1
@@ -202,7 +206,8 @@ class SimulationLoop:
         return done
 
     def sample_plots(self) -> None:
-        """The plot ring's sample of this period: the main run's and the ghost's (in lockstep)."""
+        """The plot ring's sample of this period: the main run's and the ghost's (in lockstep); with it the
+        history's frame (its snapshot one period after the sample's record: history.Frame)."""
         if self.plots.maybe_add(self.sim, self.ghost.sim):
             self.rewind.history.add_frame(self.sim.k, self.snapshot(), self.settings)
 
@@ -215,8 +220,9 @@ class SimulationLoop:
         sim = self.sim
         source = sim.engine.source
         pushed = source.force.copy() if isinstance(source, PushSource) and source.active else None
+        pulled = source.pulled() if isinstance(source, PushSource) else None
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
-                        bool(sim.attached), sim.mode, self.ghost.q_pin, pushed)
+                        bool(sim.attached), sim.mode, self.ghost.q_pin, pushed, pulled)
 
     def push(self) -> None:
         """A force pulse at the end effector now (push.py), on the main run and alike on the ghost."""
@@ -224,6 +230,8 @@ class SimulationLoop:
         self._act(lambda sim, r=robot: push(sim, r))
         if self.ghost.running and self.ghost.original_from is None:
             push(self.ghost.sim, robot)
+
+    _grab = None  # the Ctrl-drag under way (its id from the scene; run_commands.pull_input), None: none
 
     def tick(self) -> None:
         """One pass: apply hand-overs, step to the wall clock, publish what is due."""

@@ -1,46 +1,25 @@
 """The 3D scene: the arm from its Pinocchio visual model, the wrist target and its gizmo, the
-force arrow with its |F| label, trails, a floor, and the camera framing of each robot."""
+force arrow with its |F| label, trails, a floor, and the camera on each robot (framing.py)."""
 
 from __future__ import annotations
 
 from collections import deque
 
 import numpy as np
-import pinocchio as pin
 
 from .arm_visual import GhostArm, load_arm, remove_arm
+from .framing import camera_pose, reach_of
 
 TRAIL_HZ = 10.0  # trails are resent at this rate (fewer bytes than at the scene's 30 Hz)
 TRAIL_POINTS = 80  # ~8 s at TRAIL_HZ
 FORCE_M_PER_N = 0.6  # [m/N] × reach: the force arrow's length per newton, relative to the reach
-FLOOR_RGB = (150, 160, 175)  # a blue-grey
-CAMERA_REACHES = 3.2  # the camera's distance from the arm's middle, in reaches: the whole reach sphere in view
+FLOOR_RGB = (92, 104, 122)  # a slate blue-grey: a white arm (the panda) stands out from it in light and dark mode
+FLOOR_OPACITY = 0.8
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
-
-
-def reach_of(robot) -> float:
-    """[m] a length scale of the robot: 1.2 × the end effector's distance from the base at home."""
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
-    return max(0.3, float(np.linalg.norm(data.oMf[robot.ee_frame_id].translation)) * 1.2)
-
-
-def camera_pose(robot) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """(position, look_at) [m]: looking at the middle of the arm at home (base to end effector) from
-    its side, slightly in front and above, far enough that its whole reach is in view."""
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.to_pin(robot.home))
-    p_ee = data.oMf[robot.ee_frame_id].translation
-    reach = reach_of(robot)
-    d = np.array([p_ee[0], p_ee[1], 0.0])
-    d = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-6 else np.array([1.0, 0.0, 0.0])
-    side = np.array([d[1], -d[0], 0.0])  # the arm's right-hand side
-    look = np.array([0.5 * p_ee[0], 0.5 * p_ee[1], max(0.25 * reach, 0.5 * p_ee[2])])
-    direction = side + 0.45 * d + np.array([0.0, 0.0, 0.6])
-    pos = look + CAMERA_REACHES * reach * direction / np.linalg.norm(direction)
-    return tuple(pos.tolist()), tuple(look.tolist())
+ASPECT_CHANGE = 0.05  # a view whose width / height changed by more than this is framed again (if untouched)
+PUSH_N_SHOWN = 20.0  # [N] a pull of this force is drawn PUSH_LENGTH long
 
 
 class SceneView:
@@ -57,6 +36,9 @@ class SceneView:
         self.gizmo = None
         self.good_wrist: np.ndarray | None = None  # the last accepted gizmo position [m]
         self.drags = 0
+        self.pulls = 0  # Ctrl-drags begun on the arm's links
+        self._frame_robot = None  # the robot the camera frames (set before its meshes load)
+        self._framed: dict[int, tuple] = {}  # client id -> (robot, aspect, position [m]) of its last framing
         self.reach = 0.5
         scene = server.scene
         self.force_arrow = scene.add_arrows("/force", points=np.zeros((1, 2, 3)), colors=RED, shaft_radius=0.004,
@@ -77,6 +59,7 @@ class SceneView:
         if self._robot is not robot:
             self._remove_robot()
             self._vis, self._robot = load_arm(self.server, robot, "/robot"), robot
+            self._pullable(robot)
             self.ghost_arm.set_robot(robot)
             self.reach = reach = reach_of(robot)
             floor_z = min(0.0, float(robot.model.jointPlacements[1].translation[2]))
@@ -85,7 +68,7 @@ class SceneView:
             # a tinted floor: a white arm (the panda) stands out from it, as from the white background
             self._grid = self.server.scene.add_grid("/floor", width=4 * reach, height=4 * reach,
                                                     cell_size=reach / 5, position=(0.0, 0.0, floor_z),
-                                                    plane_color=FLOOR_RGB, plane_opacity=0.45)
+                                                    plane_color=FLOOR_RGB, plane_opacity=FLOOR_OPACITY)
             # bigger than any end-effector sphere of the catalog, so that it shows around it at rest
             self.wrist_ball.radius = max(0.045, 0.07 * reach)
             self._gizmo_scale = 0.45 * reach
@@ -106,6 +89,31 @@ class SceneView:
         self.good_wrist = np.array(p_ee, dtype=float)
         if mode == "drag":
             self._add_gizmo()
+
+    def _pullable(self, robot) -> None:
+        """Ctrl (⌘) + left drag on a link's meshes pulls that link (perturb.py; viser 1.1.1's ``on_drag``
+        with a modifier: a plain drag still orbits the camera)."""
+        for geom in robot.visual_model.geometryObjects:
+            handle = self._vis.frames.get(f"/robot/visual/{geom.name}")
+            if geom.parentJoint >= 1 and hasattr(handle, "on_drag"):
+                async def on_drag(event, j=int(geom.parentJoint)) -> None:  # async: viser keeps the phases in order
+                    self._on_pull(j, event)
+                handle.on_drag("left", modifier="cmd/ctrl")(on_drag)
+
+    def _on_pull(self, joint: int, event) -> None:
+        """Hand the grab over (validated): its id, the link's joint, the grabbed point and the mouse [m]."""
+        try:
+            point = np.asarray(event.start_position, dtype=float).reshape(3)
+            target = np.asarray(event.end_position, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            return
+        if not (np.all(np.isfinite(point)) and np.all(np.isfinite(target))):
+            return
+        if event.phase == "start":
+            self.pulls += 1
+        lo, hi = self.wrist_box
+        self.inbox.put("pull", (self.pulls, None if event.phase == "end" else joint, tuple(point),
+                                tuple(np.clip(target, lo, hi))))
 
     def _add_gizmo(self) -> None:
         # drawn over the arm (no depth test), so that no arrow hides behind a link
@@ -139,16 +147,36 @@ class SceneView:
         """The robot the scene shows (None before the first)."""
         return self._robot
 
-    def frame(self, clients) -> None:
-        """Point every given client's camera at the robot (on load, robot change and Reset view)."""
-        if self._robot is None:
+    def frame(self, clients, robot=None) -> None:
+        """Point every given client's camera at ``robot`` (default: the one shown), framed for that
+        client's view (on load, robot change — before its meshes load — and Reset view: framing.py)."""
+        if robot is not None:
+            self._frame_robot = robot  # the robot on its way in (Reset view during its load frames it too)
+        robot = self._frame_robot or self._robot
+        if robot is None:
             return
-        pos, look = camera_pose(self._robot)
         for client in clients:
+            cam = client.camera
+            pos, look = camera_pose(robot, cam.fov, cam.aspect)
+            self._framed[client.client_id] = (robot, cam.aspect, np.array(pos))
             with client.atomic():
-                client.camera.up_direction = (0.0, 0.0, 1.0)
-                client.camera.position = pos
-                client.camera.look_at = look
+                cam.up_direction = (0.0, 0.0, 1.0)
+                cam.position = pos
+                cam.look_at = look
+
+    def watch(self, client) -> None:
+        """Frame ``client`` again when its view changes shape (the side panels docking after the first
+        camera message, H, a resized window) as long as the camera is where the framing put it."""
+        client.camera.on_update(lambda _cam, c=client: self._on_camera(c))
+
+    def _on_camera(self, client) -> None:
+        framed = self._framed.get(client.client_id)
+        if framed is None:
+            return
+        robot, aspect, pos = framed
+        cam = client.camera
+        if abs(cam.aspect / aspect - 1.0) > ASPECT_CHANGE and np.allclose(cam.position, pos, atol=1e-3):
+            self.frame([client], robot)
 
     def _remove_robot(self) -> None:
         if self._vis is not None:
@@ -191,17 +219,27 @@ class SceneView:
             self._draw_force(snap)
 
     def _draw_push(self, snap) -> None:
-        """The push under way: an arrow pointing into the end effector along the force, labelled."""
-        shown = snap.push is not None
+        """The push under way: an arrow pointing into the end effector along the force; a Ctrl-drag's
+        pull: an arrow from the grabbed point along its force (length ∝ |F|); each labelled."""
+        shown = snap.push is not None or snap.pull is not None
         if self.push_arrow.visible != shown:
             self.push_arrow.visible = self.push_label.visible = shown
         if not shown:
             return
-        f = np.asarray(snap.push, dtype=float)
-        tail = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach
-        self.push_arrow.points = np.array([[tail, snap.p_ee]], dtype=np.float32)
+        if snap.pull is not None:
+            p, f = (np.asarray(a, dtype=float) for a in snap.pull)
+            size = float(np.linalg.norm(f))
+            tail, tip = p, p + (f / size if size > FORCE_SHOWN_N else 0.0 * f) * max(
+                0.03, PUSH_LENGTH * size / PUSH_N_SHOWN) * self.reach
+            text = f"pull {size:.1f} N"
+        else:
+            f = np.asarray(snap.push, dtype=float)
+            tail, tip = np.asarray(snap.p_ee) - f / np.linalg.norm(f) * PUSH_LENGTH * self.reach, np.asarray(snap.p_ee)
+            text = f"push {np.linalg.norm(f):.0f} N"
+        self.push_arrow.points = np.array([[tail, tip]], dtype=np.float32)
         self.push_label.position = tuple(tail)
-        self.push_label.text = f"push {np.linalg.norm(f):.0f} N"
+        if self.push_label.text != text:
+            self.push_label.text = text
 
     def _draw_force(self, snap) -> None:
         f = np.asarray(snap.force, dtype=float)
