@@ -30,13 +30,38 @@ CASES = {
 CLOCK_KEYS = ("wall_time", "real_time_factor", "files")
 
 
-def run_case(args: list[str], out_dir: Path) -> tuple[dict, Path]:
-    """Run ``l1arm run ARGS --json --out OUT_DIR`` in a fresh interpreter; its metrics and NPZ path."""
-    proc = subprocess.run([sys.executable, "-m", "app.cli", "run", *args, "--json", "--out", str(out_dir)],
-                          capture_output=True, text=True, check=True)
-    summary = json.loads(proc.stdout)
+def _command(args: list[str], out_dir: Path) -> list[str]:
+    return [sys.executable, "-m", "app.cli", "run", *args, "--json", "--out", str(out_dir)]
+
+
+def _summary(stdout: str) -> tuple[dict, Path]:
+    summary = json.loads(stdout)
     npz_path = next(Path(p) for p in summary["files"] if p.endswith(".npz"))
     return {k: v for k, v in summary.items() if k not in CLOCK_KEYS}, npz_path
+
+
+def run_case(args: list[str], out_dir: Path) -> tuple[dict, Path]:
+    """Run ``l1arm run ARGS --json --out OUT_DIR`` in a fresh interpreter; its metrics and NPZ path."""
+    proc = subprocess.run(_command(args, out_dir), capture_output=True, text=True, check=True)
+    return _summary(proc.stdout)
+
+
+def run_case_in(args: list[str], out_dirs: list[Path]) -> list[tuple[dict, Path]]:
+    """``run_case`` into each of ``out_dirs``, the interpreters started together (each its own process, so
+    a free core shortens the wait; the runs share nothing but the machine)."""
+    procs = [subprocess.Popen(_command(args, d), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for d in out_dirs]
+    try:
+        outs = [p.communicate() for p in procs]
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    for p, (_, err) in zip(procs, outs):
+        if p.returncode != 0:
+            raise subprocess.CalledProcessError(p.returncode, p.args, stderr=err)
+    return [_summary(out) for out, _ in outs]
 
 
 def decimated(arrays) -> dict[str, np.ndarray]:

@@ -128,22 +128,33 @@ def test_plot_window_choice_changes_the_window_sent(dash, dash_client):
     assert win["t"][-1] - win["t"][0] <= 5.0 and len(win["t"]) <= 200
 
 
-def test_live_log_is_bounded_in_drag_mode():
+def test_live_log_is_bounded_in_drag_mode(monkeypatch):
     """The default (drag) mode keeps no growing log: the plot ring stays at its size, nothing grows with time."""
+    import functools
     import tracemalloc
 
+    import app.dashboard.rewind as rewind_module
+    from app.dashboard.history import History
+
+    # the history (app/dashboard/history.py) replaces a snapshot every second: a 3 s one here, so that once
+    # tracing has run 4 s every snapshot it holds was allocated under tracing and a replacement nets out (its
+    # own 30 s bound is tested in tests/test_dashboard_history.py); the warm-up runs untraced (tracing slows
+    # every allocation several times)
+    monkeypatch.setattr(rewind_module, "History", functools.partial(History, history_s=3.0))
     loop = headless()
-    # traced from the start: the history (app/dashboard/history.py) replaces a snapshot every second, and a
-    # replacement of an object allocated before tracing would count as growth; its own bound is tested in
-    # tests/test_dashboard_history.py
+    run(loop, 32.0)  # past the 4 s initialisation, the plot ring (30 s) full
     tracemalloc.start()
-    run(loop, 32.0)  # past the 4 s initialisation, the plot ring and the history (30 s each) full
-    before = tracemalloc.take_snapshot()
-    run(loop, 20.0)  # 20 000 periods: a record kept per period would be megabytes
-    grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(before, "filename") if s.size_diff > 0)
-    tracemalloc.stop()
+    try:
+        run(loop, 4.0)
+        before = tracemalloc.take_snapshot()
+        run(loop, 10.0)  # 10 000 periods: a record kept per period would be hundreds of kB
+        grown = sum(s.size_diff for s in tracemalloc.take_snapshot().compare_to(before, "filename")
+                    if s.size_diff > 0)
+    finally:
+        tracemalloc.stop()
+    assert loop.rewind.history.history_s == 3.0
     assert len(loop.plots) == loop.plots.size == PlotBuffer(3).size
-    assert grown < 100_000, f"{grown} B grew in 20 simulated s"
+    assert grown < 100_000, f"{grown} B grew in 10 simulated s"
 
 
 def test_refused_values_are_written_back_to_every_widget(dash):

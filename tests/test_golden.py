@@ -25,7 +25,7 @@ import shlex
 import numpy as np
 import pytest
 
-from tests.golden import (CASES, GOLDEN_PATH, decimated, metric_mismatches, recorded_trajectories, run_case,
+from tests.golden import (CASES, GOLDEN_PATH, decimated, metric_mismatches, recorded_trajectories, run_case_in,
                           trajectory_mismatches)
 
 GOLDEN = json.loads(GOLDEN_PATH.read_text(encoding="utf-8"))
@@ -35,14 +35,14 @@ CROSS_MACHINE_REL_TOL = 1e-9
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_run_matches_the_recording_within_the_cross_machine_tolerance(case, tmp_path):
     """`l1arm run --json --out` gives the recorded metrics and trajectories to a relative 1e-9, every status,
-    reason and count exactly; the same command run again gives the first one's NPZ bit for bit."""
+    reason and count exactly; the same command run again (a second interpreter, started with the first) gives the
+    first one's NPZ bit for bit."""
     golden = GOLDEN[case]
-    metrics, npz_path = run_case(golden["args"], tmp_path)
+    (metrics, npz_path), (_, npz_again) = run_case_in(golden["args"], [tmp_path, tmp_path / "again"])
     assert metric_mismatches(golden["metrics"], metrics, CROSS_MACHINE_REL_TOL) == []
     with np.load(npz_path) as z:
         from_cli = {k: z[k] for k in z.files}
     assert trajectory_mismatches(recorded_trajectories(case), decimated(from_cli), CROSS_MACHINE_REL_TOL) == []
-    _, npz_again = run_case(golden["args"], tmp_path / "again")
     with np.load(npz_again) as z:
         again = {k: z[k] for k in z.files}
     assert sorted(again) == sorted(from_cli)
