@@ -51,3 +51,26 @@ def test_bracket_equals_bisection_on_the_simulation():
     assert (found.found.bounded_max, found.found.unbounded_min) == (ref.bounded_max, ref.unbounded_min)
     assert found.found.unbounded_min - found.found.bounded_max <= 0.005 + 1e-12
     assert found.rounds <= 3 and found.simulated_seconds <= found.found.runs * 3.0 + 1e-9
+
+
+def test_searches_in_lockstep_equal_each_search_alone(monkeypatch):
+    """Many searches sharing each round's batch give each one's own bracket, in as many batches as the longest."""
+    sc = load_scenario("sinusoid", ["duration=1"])
+    dt = sc.sim.dt
+    thresholds = {0.1: 0.0137, 0.2: 0.2335, 0.3: 0.45, 0.4: 0.0}  # keyed by a field each scenario carries
+
+    def fake(scenarios, record_trajectory=True):
+        fake.calls += 1
+        return [SimpleNamespace(status="ok" if round(s.delay.seconds / dt) * dt <= thresholds[s.noise.velocity]
+                                + 1e-12 else "diverged", sim_time=s.duration) for s in scenarios]
+
+    fake.calls = 0
+    monkeypatch.setattr(critical_search, "run_batch", fake)
+    scs = [load_scenario("sinusoid", ["duration=1", f"noise.velocity={v}"]) for v in thresholds]
+    args = DelaySearchArgs(None, 0.001, 0.5)
+    together = critical_search.bracket_searches(scs, args)
+    lockstep_calls, fake.calls = fake.calls, 0
+    alone = [bracket_search(s, args) for s in scs]
+    assert [(a.found.bounded_max, a.found.unbounded_min, a.rounds) for a in together] == [
+        (a.found.bounded_max, a.found.unbounded_min, a.rounds) for a in alone]
+    assert lockstep_calls == max(a.rounds for a in alone) < fake.calls

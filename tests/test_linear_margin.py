@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ from app.analysis.linear_margin.delay_register import register_matrix
 from app.analysis.linear_margin.engine_state import get_states, read_sent, set_rho
 from app.analysis.linear_margin.floquet import monodromy
 from app.analysis.linear_margin.growth_check import simulated_envelope
+from app.analysis.linear_margin.lifted import lift, operator
 from app.analysis.linear_margin.jacobian import reduction, step_columns
 from app.analysis.linear_margin.linear import equilibrium, sampled_margin
 from app.analysis.linear_margin.margin import compute_margin
@@ -85,6 +87,31 @@ def test_floquet_multipliers_on_a_static_orbit_are_the_linear_roots_to_the_perio
     roots = np.linalg.eigvals(register_matrix(pm, d).toarray()) ** P
     top = lambda x: np.sort(np.abs(x))[::-1][:8]  # noqa: E731
     assert np.allclose(top(mult), top(roots), rtol=1e-6, atol=1e-12)
+
+
+def test_the_lifted_monodromy_is_the_formed_one(step_hold):
+    """The monodromy over blocks of periods (lifted.operator) maps any vector as the formed monodromy does."""
+    scenario, _, z, w, pm, engine = step_hold
+    P, d = 30, 7
+    rng = np.random.default_rng(1)
+    orbit = Orbit(np.tile(z, (P, 1)), np.tile(w, (P, 1)), engine.k, engine.dt, float(engine.controller.rho[0]),
+                  0.0, False)
+    maps = orbit_maps(scenario, orbit)
+    maps = dataclasses.replace(maps, A=maps.A * (1 + 0.01 * rng.standard_normal(maps.A.shape)))  # periods differ
+    M = monodromy(maps, d)
+    v = rng.standard_normal(M.shape[0])
+    for block in (3, 7):  # a short last block (30 = 10 × 3, 4 × 7 + 2) and the longest allowed
+        assert np.allclose(operator(lift(maps, block), d).matvec(v), M @ v, rtol=1e-10, atol=1e-14)
+    with pytest.raises(ValueError, match="at least 8 periods"):
+        operator(lift(maps, 8), d)
+
+
+def test_the_reference_system_has_a_margin_without_a_rho():
+    """The reference system (no adaptation, no ρ) is linearized: a finite margin at ρ = NaN, near its continuous limit."""
+    res = compute_margin(load_scenario("step", [*STEP_1MS, "controller.type=reference-system", "duration=4"]), "linear")
+    assert math.isnan(res.rho) and res.as_json()["rho"] is None
+    assert 0.0 < res.margin < 0.5 and len(res.margin_by_rho) == 1
+    assert abs(res.margin - res.continuous_margin) < 0.05 * res.continuous_margin
 
 
 def test_the_sampled_margin_tends_to_the_continuous_one_as_dt_shrinks():

@@ -49,22 +49,23 @@ class DelaySearch:
     simulated_seconds: float  # [s] summed over every run of the search
 
 
-def bracket_search(scenario: Scenario, args: DelaySearchArgs, points: int = POINTS) -> DelaySearch:
-    """Bounded = the run ends with status ok; one ``run_batch`` (no trajectories) per round."""
+def _search(scenario: Scenario, args: DelaySearchArgs, points: int):
+    """One search as a generator: yields each round's scenarios, is sent their results, returns the
+    ``DelaySearch`` (so that many searches can share each round's batch: ``bracket_searches``)."""
     horizon, high = args.horizon_for(scenario), args.high
     res = max(args.resolution, scenario.sim.dt)
     top = high / res  # the bracket's upper end in grid units (not always a grid point)
     runs, rounds, simulated = 0, 0, 0.0
 
-    def test(units: list[float]) -> dict[float, bool]:
+    def test(units: list[float]):
         nonlocal runs, rounds, simulated
         delays = [high if u == top else u * res for u in units]
-        results = run_batch([with_delay(scenario, d, horizon) for d in delays], record_trajectory=False)
+        results = yield [with_delay(scenario, d, horizon) for d in delays]
         runs, rounds = runs + len(units), rounds + 1
         simulated += sum(r.sim_time for r in results)
         return {u: r.status == "ok" for u, r in zip(units, results)}
 
-    seen = test([0, top] + _spread(0, top, points - 2))
+    seen = yield from test([0, top] + _spread(0, top, points - 2))
     if not seen[0]:
         return DelaySearch(CriticalDelay(math.nan, math.nan, 0.0, runs), rounds, simulated)
     if seen[top]:
@@ -76,6 +77,35 @@ def bracket_search(scenario: Scenario, args: DelaySearchArgs, points: int = POIN
         if not inside:
             break
         seen = {u: ok for u, ok in seen.items() if lo <= u <= hi}
-        seen.update(test(inside))
+        seen.update((yield from test(inside)))
     lo_s = lo * res
     return DelaySearch(CriticalDelay(lo_s, lo_s, high if hi == top else hi * res, runs), rounds, simulated)
+
+
+def bracket_searches(scenarios: list[Scenario], args: DelaySearchArgs, points: int = POINTS,
+                     progress=lambda done, total: None) -> list[DelaySearch]:
+    """The searches of many scenarios in lockstep: each round's delays of every search still going
+    run in one ``run_batch`` (which groups them by what a batch must share), so a table of searches
+    costs the rounds of its longest search, each in batches of many runs; results in order.
+    ``progress(done, total)`` after each round."""
+    searches = [_search(sc, args, points) for sc in scenarios]
+    asked = {i: next(g) for i, g in enumerate(searches)}
+    out: list[DelaySearch | None] = [None] * len(scenarios)
+    while asked:
+        order = list(asked)
+        results = run_batch([sc for i in order for sc in asked[i]], record_trajectory=False)
+        start = 0
+        for i in order:
+            mine, start = results[start:start + len(asked[i])], start + len(asked[i])
+            try:
+                asked[i] = searches[i].send(mine)
+            except StopIteration as stop:
+                out[i] = stop.value
+                del asked[i]
+        progress(len(scenarios) - len(asked), len(scenarios))
+    return out
+
+
+def bracket_search(scenario: Scenario, args: DelaySearchArgs, points: int = POINTS) -> DelaySearch:
+    """Bounded = the run ends with status ok; one ``run_batch`` (no trajectories) per round."""
+    return bracket_searches([scenario], args, points)[0]

@@ -14,180 +14,211 @@ report's regeneration is long: see the module's README note).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
+import time
 from pathlib import Path
-
 
 import numpy as np
 
-from app.analysis.critical_search import bracket_search, with_delay
-from app.analysis.delay_search_args import DelaySearchArgs
-from app.analysis.linear_margin.margin import compute_margin
-from app.config import load_scenario
-from app.errors import AppError
-from app.sim.simulation import Simulation
-
 from app.outputs.atomic import check_out_dir, write_text_atomic
+from app.outputs.margin_figures import margin_vs_gamma_figure, ratchet_figure
+from app.outputs.paper_numbers import PAPER
+
+from .reproduce_margins_runs import cases, ms, run_jobs, section_jobs
 
 HORIZONS = (30.0, 60.0, 120.0)
 OMEGAS = (8.0, 12.0, 20.0)
 GAMMAS = (1e3, 1e4, 1e5, 1e6, 1e7)
-
-
-def _ms(x) -> str:
-    return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else ("∞" if math.isinf(x) else f"{x * 1e3:.1f}")
-
-
-def _cases(omegas, gammas):
-    for w in omegas:
-        for g in gammas:
-            yield f"l1, ωc = {w:g}, Γ = {g:.0e}", [f"controller.omega_c={w}", f"controller.gamma={g}"]
-        yield f"reference system, ωc = {w:g}", [f"controller.omega_c={w}", "controller.type=reference-system"]
-
-
-def _margin(name, sets, method):
-    try:
-        return compute_margin(load_scenario(name, sets), method)
-    except AppError as exc:
-        return str(exc).splitlines()[0]
-
-
-def static_table(omegas, gammas, horizons, search: bool) -> list[str]:
-    names = ["case", "ρ, 1 ms / 0.25 ms", "linear, 1 ms [ms]", "linear, 0.25 ms [ms]", "continuous, 1 ms run's ρ [ms]"]
-    head = "| " + " | ".join(names + [f"search {h:g} s [ms]" for h in horizons]) + " |"
-    lines = [head, "|" + "---|" * (5 + len(horizons))]
-    for label, sets in _cases(omegas, gammas):
-        coarse = _margin("step", ["sim.dt=0.001", "duration=4", *sets], "linear")
-        fine = _margin("step", ["duration=4", *sets], "linear")
-        if isinstance(coarse, str):
-            lines.append(f"| {label} | | {coarse} | | | " + " | ".join("" for _ in horizons) + " |")
-            continue
-        rho_fine = "" if isinstance(fine, str) else f" / {fine.rho:.3g}"
-        cells = [f"{coarse.rho:.3g}{rho_fine}", _ms(coarse.margin), _ms(fine.margin) if not isinstance(fine, str) else fine,
-                 _ms(coarse.continuous_margin)]
-        sc = load_scenario("step", ["sim.dt=0.001", *sets])
-        for h in horizons:
-            cells.append(_ms(bracket_search(sc, DelaySearchArgs(h, 0.001, 0.5)).found.bounded_max) if search else "not run")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    return lines
-
-
-def sinusoid_table(omegas, gammas, horizons, search: bool) -> list[str]:
-    head = "| case | ρ (orbit) | Floquet, 1 ms [ms] | " + " | ".join(f"search {h:g} s [ms]" for h in horizons) + " |"
-    lines = [head, "|" + "---|" * (3 + len(horizons))]
-    for label, sets in _cases(omegas, gammas):
-        r = _margin("sinusoid", sets, "floquet")
-        if isinstance(r, str):
-            lines.append(f"| {label} | | {r} | " + " | ".join("" for _ in horizons) + " |")
-            continue
-        cells = [f"{r.rho:.3g}", _ms(r.margin)]
-        sc = load_scenario("sinusoid", sets)
-        for h in horizons:
-            cells.append(_ms(bracket_search(sc, DelaySearchArgs(h, 0.001, 0.5)).found.bounded_max) if search else "not run")
-        lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    return lines
-
-
-def ratchet_figure(out_dir: Path, delay_s: float, duration: float = 60.0) -> tuple[Path, float, float, str]:
-    """ρ(t) of the sinusoid run at ``delay_s`` (from rest, delay on from the start): the running max ratchets."""
-    from .figures import _save, plt
-
-    sim = Simulation(with_delay(load_scenario("sinusoid"), delay_s, duration))
-    t, rho = [], []
-    while sim.t < duration - 1e-9 and sim.step() is not None:
-        if sim.k % 50 == 0:
-            t.append(sim.t)
-            rho.append(float(sim.engine.controller.rho[0]))
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(t, rho)
-    ax.set_xlabel("t [s]"), ax.set_ylabel("ρ = running max ‖r‖∞ [rad/s]")
-    ax.set_title(f"sinusoid, delay {delay_s * 1e3:.0f} ms from the start: ρ ratchets "
-                 f"({'diverged' if sim.status != 'ok' else 'bounded'} by {sim.t:.0f} s)", fontsize=9)
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3, which="both")
-    path = out_dir / "margin_rho_ratchet.png"
-    _save(fig, path)
-    end = f"diverged at {sim.t:.1f} s" if sim.status != "ok" else f"bounded to {duration:g} s"
-    return path, rho[0] if rho else math.nan, rho[-1] if rho else math.nan, end
-
-
 PAYLOADS = (0.25, 1.25, 2.5)  # [kg] three models of the paper arm
+WORKERS = 2
+DATA = "margins_data.json"
 
 
-def paper_gap_reading(payloads=PAYLOADS) -> list[str]:
-    """The reference system's max RMS error on the sinusoid against the shoulder's inverse-dynamics torque
-    along the reference (RMS and peak), over models that differ in the payload; the paper's 0.0589 read
-    through the fitted rad per N m."""
-    from app.analysis.summary import summarize
-    from app.sim import run_scenario
-    from app.sim.build import load_scenario_robot
-    from robots import RigidBodyDynamics
+def searched(res: dict, name: str) -> dict:
+    """{(case, horizon): critical delay [s]} of one scenario's searches."""
+    return {(label, h): v for n, label, h, v in res.get("search", []) if n == name}
 
-    from .paper_numbers import PAPER
 
-    rows, ratios, peaks, torques = [], [], [], {}
-    for m in payloads:
-        sc = load_scenario("sinusoid", ["controller.type=reference-system", f"robot.payload={m}"])
-        res = run_scenario(sc)
-        err = summarize(res)["max_rms_error"]
-        dt = sc.sim.dt
-        v = np.gradient(res.qd, dt, axis=0)
-        tau = RigidBodyDynamics(load_scenario_robot(sc, {})).inverse_dynamics(res.qd, v, np.gradient(v, dt, axis=0))
-        rms, peak = float(np.sqrt(np.mean(tau[:, 0] ** 2))), float(np.max(np.abs(tau[:, 0])))
-        ratios.append(err / rms)
-        torques[m] = rms
-        peaks.append(peak / rms)
-        rows.append(f"| {m:g} | {err:.4f} | {rms:.2f} | {peak:.2f} | {err / rms:.4f} |")
-    k = float(np.mean(ratios))
+def _search(res: dict, name: str, label: str, h: float) -> str:
+    found = searched(res, name)
+    return ms(found[(label, h)]) if (label, h) in found else "not run"
+
+
+def _rho(x) -> str:
+    return "no ρ" if x is None or x != x else f"{x:.3g}"
+
+
+def _cell(r: dict, key: str) -> str:
+    return r["error"] if "error" in r else ms(r[key])
+
+
+def static_table(res: dict, omegas, gammas, horizons) -> list[str]:
+    names = ["case", "ρ, 1 ms / 0.25 ms", "linear, 1 ms [ms]", "linear, 0.25 ms [ms]", "continuous [ms]"]
+    lines = ["| " + " | ".join(names + [f"search {h:g} s, 1 ms [ms]" for h in horizons]) + " |",
+             "|" + "---|" * (len(names) + len(horizons))]
+    for label, _ in cases(omegas, gammas):
+        coarse, fine = res["linear"][label]["1ms"], res["linear"][label]["fine"]
+        rho = "" if "error" in coarse else _rho(coarse["rho"]) + ("" if "error" in fine else f" / {_rho(fine['rho'])}")
+        cont = "" if "error" in coarse else ms(coarse["continuous_margin"])
+        cells = [rho, _cell(coarse, "margin"), _cell(fine, "margin"), cont]
+        cells += [_search(res, "step", label, h) for h in horizons]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def sinusoid_table(res: dict, omegas, gammas, horizons) -> list[str]:
+    lines = ["| case | ρ (orbit) | Floquet, 1 ms [ms] | " + " | ".join(f"search {h:g} s [ms]" for h in horizons) + " |",
+             "|" + "---|" * (3 + len(horizons))]
+    for label, _ in cases(omegas, gammas):
+        r = res["floquet"][label]
+        cells = ["" if "error" in r else _rho(r["rho"]), _cell(r, "margin")]
+        cells += [_search(res, "sinusoid", label, h) for h in horizons]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def dt_table(rows: list[dict]) -> list[str]:
+    """The margin-vs-dt study: the sampled linear margin per dt beside the continuous one, over Γ, L1 and MRAC."""
+    dts = sorted({r["sim.dt"] for r in rows}, reverse=True)
+    lines = ["| law, Γ | " + " | ".join(f"dt = {d * 1e3:g} ms [ms]" for d in dts) + " | continuous [ms] |",
+             "|" + "---|" * (2 + len(dts))]
+    for kind in ("l1", "mrac"):
+        for g in sorted({r["controller.gamma"] for r in rows}):
+            mine = {r["sim.dt"]: r for r in rows if r["controller.type"] == kind and r["controller.gamma"] == g}
+            if not mine:
+                continue
+            cells = [ms(mine[d].get("linear_margin")) if d in mine else "" for d in dts]
+            cont = [r.get("continuous_margin") for r in mine.values() if r.get("continuous_margin") is not None]
+            lines.append(f"| {kind}, Γ = {g:.0e} | " + " | ".join(cells) + f" | {ms(cont[-1]) if cont else '—'} |")
+    return lines
+
+
+def paper_gap_reading(rows: list) -> list[str]:
+    """The reference system's max RMS error against the shoulder's inverse-dynamics torque along the
+    reference, over models that differ in the payload; the paper's 0.0589 read through the fitted rad per N m."""
+    rows = {m: (err, rms, peak) for m, err, rms, peak in rows}
+    ratios = {m: err / rms for m, (err, rms, _) in rows.items()}
+    k = float(np.mean(list(ratios.values())))
+    peak_ratio = float(np.mean([peak / rms for _, rms, peak in rows.values()]))
     need = PAPER.sinusoid_rms_rad / k
+    table = [f"| {m:g} | {err:.4f} | {rms:.2f} | {peak:.2f} | {ratios[m]:.4f} |" for m, (err, rms, peak) in rows.items()]
+    own = rows.get(1.25, (math.nan, math.nan, math.nan))[1]
+    spread = (max(ratios.values()) - min(ratios.values())) / k
+    holds = spread < 0.2
     return ["", "### The paper gap through the reference system", "",
             "| payload [kg] | reference system max RMS [rad] | shoulder ID torque RMS [N m] | peak [N m] | "
-            "rad per N m (RMS) |", "|---|---|---|---|---|", *rows, "",
-            f"The reference system's error (the Γ → ∞ floor of L1 with these A_m, Λ, C(s)) scales with the shoulder's "
-            f"inverse-dynamics torque along the reference: {min(ratios):.4f}–{max(ratios):.4f} rad per N m of RMS "
-            f"torque over these models. Read through it, the paper's {PAPER.sinusoid_rms_rad:g} rad implies an arm "
-            f"needing about {need:.1f} N m RMS at the shoulder ({need * float(np.mean(peaks)):.1f} N m peak), against "
-            f"{torques.get(1.25, math.nan):.1f} N m RMS for this one (the paper's payload, 1.25 kg): by this reading "
-            "the paper's arm needed less shoulder torque on this reference than the model built from its Section "
-            "3.8 numbers."]
+            "rad per N m (RMS) |", "|---|---|---|---|---|", *table, "",
+            f"The reference system's error (the Γ → ∞ floor of L1 with these A_m, Λ, C(s); dt = 1 ms) against the "
+            f"shoulder's inverse-dynamics torque along the reference: {min(ratios.values()):.4f}–"
+            f"{max(ratios.values()):.4f} rad per N m of RMS torque over these models (spread {spread:.0%} of the mean)"
+            + (f": it scales with that torque. Read through it, the paper's {PAPER.sinusoid_rms_rad:g} rad implies an "
+               f"arm needing about {need:.1f} N m RMS at the shoulder ({need * peak_ratio:.1f} N m peak), against "
+               f"{own:.1f} N m RMS for this one (the paper's payload, 1.25 kg): by this reading the paper's arm needed "
+               "less shoulder torque on this reference than the model built from its Section 3.8 numbers."
+               if holds else ": it does not scale with that torque alone, so the paper's 0.0589 cannot be read as a "
+               "torque through it.")]
 
 
-def margin_section(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZONS, search: bool = True,
-                   sinusoid: bool = True, ratchet_delay_s: float = 0.212) -> str:
+def figure_panels(res: dict, omegas, gammas, horizons) -> dict:
+    """The margin-vs-Γ figure's series: per reference and ωc, margins [s] over ``gammas``."""
+    def value(r, key):
+        return None if "error" in r or r.get(key) is None else r[key]
+
+    panels = {"static hold (step target)": {}, "sinusoid": {}}
+    step, sinus = searched(res, "step"), searched(res, "sinusoid")
+    for w in omegas:
+        labels = [f"l1, ωc = {w:g}, Γ = {g:.0e}" for g in gammas]
+        ref = f"reference system, ωc = {w:g}"
+        lin = res.get("linear", {})
+        s = {"linear, 1 ms": [value(lin[lb]["1ms"], "margin") for lb in labels],
+             "linear, 0.25 ms": [value(lin[lb]["fine"], "margin") for lb in labels],
+             "continuous": [value(lin[lb]["1ms"], "continuous_margin") for lb in labels]} if lin else {}
+        s.update({f"search {h:g} s": [step.get((lb, h)) for lb in labels] for h in horizons if step})
+        s["reference system"] = value(lin[ref]["1ms"], "margin") if lin else None
+        panels["static hold (step target)"][w] = s
+        if "floquet" in res:
+            f = {"Floquet, 1 ms": [value(res["floquet"][lb], "margin") for lb in labels]}
+            f.update({f"search {h:g} s": [sinus.get((lb, h)) for lb in labels] for h in horizons if sinus})
+            f["reference system"] = value(res["floquet"][ref], "margin")
+            panels["sinusoid"][w] = f
+    return {k: v for k, v in panels.items() if v}
+
+
+def ratchet_text(r: dict, figure: str) -> list[str]:
+    rho = r["rho"]
+    return ["", f"![ρ ratchet]({figure})", "",
+            f"**The ρ ratchet.** The sinusoid (dt = 1 ms) with {r['delay'] * 1e3:.0f} ms of delay on from t = 0 starts "
+            f"with ρ = {rho[0]:.3g} and ends at {rho[-1]:.3g} ({r['end']}). Past the margin the oscillation grows until "
+            "‖r‖∞ passes ρ; the running max then rises, which raises the adaptation's effective gain Γp(ρ² + 1) and "
+            "lowers the margin (the margin falls with ρ: `l1arm margin sinusoid --rho-range`), so the divergence "
+            "is explosive — and a short horizon ends before it, overstating the margin. Near-critical runs ratchet "
+            "ρ during their first tens of seconds, so a long search lands *below* the Floquet margin at the "
+            "undelayed orbit's ρ: the margin is one at a given ρ, valid while ρ does not grow."]
+
+
+def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZONS) -> str:
+    """The section's markdown from the jobs' results (``collect``); its figures written into ``out_dir``."""
     out = ["## Delay margin: simulated search against linearization", "",
            "The simulated search (`l1arm critical-delay`) runs each delay from rest for a finite horizon; the "
            "horizon-free margin (`l1arm margin`) linearizes the sampled loop (plant sub-steps, sampled controller, "
            "u ramp, delay line) at a static hold, or takes the Floquet multipliers of its monodromy along the "
            "sinusoid's orbit, with ρ (the running max of ‖r‖∞) held. Every number states its dt. ρ is each "
            "undelayed run's own (its transient sets it, and that differs with dt at small Γ).", "",
-           "### Static hold (step target, α = 1; search at dt = 1 ms, resolution 1 ms)", ""]
-    out += static_table(omegas, gammas, horizons, search)
-    if sinusoid:
+           "### Static hold (step target, α = 1)", ""]
+    out += static_table(res, omegas, gammas, horizons)
+    if "floquet" in res:
         out += ["", "### Sinusoid (dt = 1 ms; Floquet at the undelayed orbit's ρ)", ""]
-        out += sinusoid_table(omegas, gammas, horizons, search)
-    path, rho0, rho1, end = ratchet_figure(out_dir, ratchet_delay_s)
-    out += ["", f"![ρ ratchet]({path.name})", "",
-            f"**The ρ ratchet.** A run with the delay on from t = 0 starts with ρ = {rho0:.3g} and ends at "
-            f"{rho1:.3g} ({ratchet_delay_s * 1e3:.0f} ms: {end}). Past the margin the oscillation grows until ‖r‖∞ "
-            "passes ρ; the running max then rises, which raises the adaptation's effective gain Γp(ρ² + 1) and "
-            "lowers the margin (the margin falls with ρ: `l1arm margin sinusoid --rho-range`), so the divergence "
-            "is explosive — and a short horizon ends before it, overstating the margin. Near-critical runs ratchet "
-            "ρ during their first tens of seconds, so a long search lands *below* the Floquet margin at the "
-            "undelayed orbit's ρ: the margin is one at a given ρ, valid while ρ does not grow."]
-    out += paper_gap_reading()
+        out += sinusoid_table(res, omegas, gammas, horizons)
+    fig = margin_vs_gamma_figure(figure_panels(res, omegas, gammas, horizons), gammas, out_dir / "margin_vs_gamma.png")
+    out += ["", f"![margins over Γ]({fig.name})", "",
+            "Lines: the horizon-free margins (solid: the sampled loop at the dt named; dashed: the continuous "
+            "limit); markers: the simulated search at each horizon; dotted: the reference system."]
+    if "dt_study" in res:
+        out += ["", "### The sampling's share (`l1arm sweep margin-vs-dt`: the step hold's linear margin)", ""]
+        out += dt_table(res["dt_study"])
+    if "ratchet" in res:
+        r = res["ratchet"]
+        out += ratchet_text(r, ratchet_figure(r["t"], r["rho"], r["delay"], r["end"], out_dir / "margin_rho_ratchet.png").name)
+    if "paper_gap" in res:
+        out += paper_gap_reading(res["paper_gap"])
     return "\n".join(out) + "\n"
+
+
+def collect(out_dir: Path, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZONS, search: bool = True,
+            sinusoid: bool = True, ratchet_delay_s: float = 0.212, payloads=PAYLOADS, dt_study: bool = True,
+            workers: int = WORKERS, progress=lambda m: None, only: tuple = ()) -> dict:
+    """Every job of the section run (``reproduce_margins_runs``); the merged results, kept in
+    OUT/margins_data.json after each job (the text can be rendered again without the runs, and a run
+    stopped part-way goes on from the jobs it finished)."""
+    jobs = section_jobs(out_dir, omegas, gammas, horizons, search, sinusoid, ratchet_delay_s, payloads, dt_study)
+    jobs = [j for j in jobs if not only or j[0].__name__.removesuffix("_job") in only]
+    data = out_dir / DATA
+    res = json.loads(data.read_text(encoding="utf-8")) if data.is_file() else {}
+    return run_jobs(jobs, workers, progress, res, lambda r: write_text_atomic(data, json.dumps(r)))
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m app.commands.reproduce_margins", description=__doc__.splitlines()[0])
     p.add_argument("out", type=Path)
     p.add_argument("--quick", action="store_true", help="ωc = 12, Γ = 1e5 and the reference system; horizons 10, 30 s")
+    p.add_argument("--workers", type=int, default=WORKERS)
+    p.add_argument("--render", action="store_true", help=f"render OUT/{DATA} again (no runs)")
+    p.add_argument("--only", default="", help="run only these jobs (comma-separated: linear, floquet, search, "
+                                              "ratchet, paper_gap, dt_study); the others' results kept")
     args = p.parse_args(argv)
     check_out_dir(args.out)
     kw = dict(omegas=(12.0,), gammas=(1e5,), horizons=(10.0, 30.0)) if args.quick else {}
-    write_text_atomic(args.out / "margins.md", margin_section(args.out, **kw))
-    print(args.out / "margins.md")
+    t0 = time.perf_counter()
+    log = lambda m: print(f"{time.strftime('%H:%M:%S')} {m}", file=sys.stderr, flush=True)  # noqa: E731
+    if args.render:
+        res = json.loads((args.out / DATA).read_text(encoding="utf-8"))
+    else:
+        res = collect(args.out, **kw, workers=args.workers, progress=log, only=tuple(filter(None, args.only.split(","))),
+                      **(dict(payloads=(1.25,), dt_study=False) if args.quick else {}))
+    write_text_atomic(args.out / "margins.md", margin_section(args.out, res, **kw))
+    log(f"wrote {args.out / 'margins.md'} in {time.perf_counter() - t0:.0f} s")
     return 0
 
 

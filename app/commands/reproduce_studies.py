@@ -18,12 +18,12 @@ def _ms(x) -> str:
     return "none (diverges undelayed)" if x is None else f"{x * 1e3:.0f}"
 
 
-def _run(name: str, out_dir: Path) -> list[dict]:
+def _run(name: str, out_dir: Path, workers: int | None = None) -> list[dict]:
     """The study's rows, run afresh into OUT/studies/NAME (a previous reproduction's copy is replaced)."""
     folder = out_dir / "studies" / name
     if folder.is_dir():
         shutil.rmtree(folder)  # this report's own earlier output, inside the folder the user named
-    return run_sweep(name, out=folder).results
+    return run_sweep(name, out=folder, workers=workers).results
 
 
 def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[str]) -> None:

@@ -73,3 +73,49 @@ def growth_figure(result, envelope, delay_s: float, out_dir: Path) -> Path:
                  fontsize=9)
     ax.grid(alpha=0.3, which="both"), ax.legend(fontsize=8)
     return save(fig, out_dir, f"{result.scenario}_growth", ".png")
+
+
+def ratchet_figure(t, rho, delay_s: float, end: str, path: Path) -> Path:
+    """ρ(t) of a run from rest with the delay on from t = 0: the running max ratchets."""
+    import matplotlib.pyplot as plt  # (Agg: figures imports matplotlib first)
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(t, rho)
+    ax.set_xlabel("t [s]"), ax.set_ylabel("ρ = running max ‖r‖∞ [rad/s]")
+    ax.set_title(f"sinusoid (dt = 1 ms), delay {delay_s * 1e3:.0f} ms from the start: ρ ratchets ({end})", fontsize=9)
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
+    save_figure(fig, path)
+    return path
+
+
+def margin_vs_gamma_figure(panels: dict, gammas, path: Path) -> Path:
+    """One panel per reference ({title: {ωc: {series name: margins [s] over gammas, or a float for the
+    reference system}}}): horizon-free margins as lines, the simulated searches as markers."""
+    import matplotlib.pyplot as plt  # (Agg: figures imports matplotlib first)
+
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    markers = "os^vD"
+    for ax, (title, by_omega) in zip(axes[0], panels.items()):
+        for c, (w, series) in enumerate(by_omega.items()):
+            color = colors[c % len(colors)]
+            searches = 0
+            for name, values in series.items():
+                if name.startswith("reference"):
+                    if values is not None and np.isfinite(values):
+                        ax.axhline(values * 1e3, color=color, ls=":", lw=1)
+                    continue
+                y = np.array([np.nan if v is None else v for v in values], dtype=float) * 1e3
+                if name.startswith("search"):
+                    ax.semilogx(gammas, y, markers[searches % len(markers)], color=color, ms=4, mfc="none",
+                                label=f"ωc = {w:g}: {name}")
+                    searches += 1
+                else:
+                    ax.semilogx(gammas, y, "-" if "continuous" not in name else "--", color=color,
+                                label=f"ωc = {w:g}: {name}")
+        ax.set_xlabel("Γ"), ax.set_ylabel("delay margin [ms]")
+        ax.set_title(f"{title} (dotted: the reference system)", fontsize=9)
+        ax.grid(alpha=0.3, which="both"), ax.legend(fontsize=6, ncol=2)
+    save_figure(fig, path)
+    return path

@@ -94,7 +94,8 @@ def get_state(engine, k: int) -> np.ndarray:
 
 
 def get_rho(engine, k: int) -> float:
-    return float(engine.controller.rho[k])
+    """Run k's running max of ‖r‖∞; NaN for the reference system and pd, which have no ρ."""
+    return float(engine.controller.rho[k]) if engine.kind in L1_FAMILY else float("nan")
 
 
 def set_rho(engine, rho) -> None:

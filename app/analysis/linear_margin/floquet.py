@@ -3,9 +3,11 @@ the delay margin where the largest one crosses 1.
 
 The monodromy is the map of the whole state (x, s_{k−1}, …, s_{k−d}) over one period of the
 linearized sampled loop (``orbit.orbit_maps``); it is propagated as a block of columns, one per
-state, through every period's (A_k, B_k, C_k, D_k), and its largest multipliers found by ARPACK
-(few of them matter: the register's own multipliers are tiny over a period much longer than the
-delay). The margin: the largest multiplier's modulus μ(d) at whole delays d, bracketed and then
+state, through every period's (A_k, B_k, C_k, D_k), and its largest multipliers found by ARPACK on
+the formed matrix (few of them matter: the register's own multipliers are tiny over a period much
+longer than the delay); from 32 periods of delay on, the monodromy is ARPACK's operator over
+the orbit lifted to blocks (``lifted``), formed once for every delay the search tries. The margin:
+the largest multiplier's modulus μ(d) at whole delays d, bracketed and then
 regula falsi on ln μ(d) (Illinois), interpolated between the last two delays.
 """
 
@@ -15,8 +17,9 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.sparse.linalg import LinearOperator, eigs
+from scipy.sparse.linalg import eigs
 
+from .lifted import BLOCK, Lifted, lift, operator
 from .orbit import OrbitMaps
 
 MAX_DELAY_S = 0.5  # [s] the search's upper end, as the simulated search's
@@ -59,37 +62,12 @@ def multipliers(M: np.ndarray, k: int = 6) -> np.ndarray:
     return lam[np.argsort(-np.abs(lam))][:k]
 
 
-def monodromy_operator(maps: OrbitMaps, d: int) -> LinearOperator:
-    """The monodromy as an operator: one vector propagated through the period (no matrix formed)."""
-    P, N, m = maps.A.shape[0], maps.A.shape[1], maps.B.shape[2]
-    G = np.concatenate((np.concatenate((maps.A, maps.B), axis=2), np.concatenate((maps.C, maps.D), axis=2)), axis=1)
-    size = N + d * m
-
-    def matvec(v):
-        v = np.asarray(v).reshape(-1)
-        x = v[:N].astype(complex)
-        ring = v[N:].reshape(d, m)[::-1].astype(complex)  # slot k holds s_{k−d} = the register's block d − k
-        xw = np.empty(N + m, dtype=complex)
-        for k in range(P):
-            slot = k % d
-            xw[:N], xw[N:] = x, ring[slot]
-            y = G[k] @ xw
-            x, ring[slot] = y[:N], y[N:]
-        out = np.empty(size, dtype=complex)
-        out[:N] = x
-        for j in range(1, d + 1):
-            out[N + (j - 1) * m:N + j * m] = ring[(P - j) % d]
-        return out
-
-    return LinearOperator((size, size), matvec=matvec, dtype=complex)
-
-
-def largest(maps: OrbitMaps, d: int) -> complex:
-    """The largest Floquet multiplier at a delay of d periods (ARPACK on the operator past ~200 states)."""
-    size = maps.A.shape[1] + d * maps.B.shape[2]
-    if d == 0 or size <= 200:
+def largest(maps: OrbitMaps, d: int, lifted: Lifted | None = None) -> complex:
+    """The largest Floquet multiplier at a delay of d periods: ARPACK on the lifted monodromy
+    (``lifted``) from its block length on, else on the formed monodromy."""
+    if lifted is None or d < lifted.block:
         return complex(multipliers(monodromy(maps, d), 3)[0])
-    lam = eigs(monodromy_operator(maps, d), k=3, which="LM", return_eigenvectors=False, tol=1e-9)
+    lam = eigs(operator(lifted, d), k=3, ncv=20, which="LM", return_eigenvectors=False, tol=1e-10)
     return complex(lam[np.argmax(np.abs(lam))])
 
 
@@ -104,11 +82,13 @@ class FloquetMargin:
 
 def floquet_margin(maps: OrbitMaps, guess_s: float = 0.2, max_s: float = MAX_DELAY_S) -> FloquetMargin:
     dt = maps.dt
-    evals = {}
+    evals, lifted = {}, []
 
     def ln_mu(d: int) -> float:
         if d not in evals:
-            evals[d] = largest(maps, d)
+            if d >= BLOCK and not lifted:
+                lifted.append(lift(maps))
+            evals[d] = largest(maps, d, lifted[0] if lifted else None)
         return math.log(abs(evals[d]))
 
     if ln_mu(0) >= 0.0:

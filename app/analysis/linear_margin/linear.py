@@ -19,7 +19,7 @@ from app.errors import AppError
 
 from .delay_register import DENSE_MAX, growth_rate, root_newton, roots_near, spectral_radius
 from .eigenloops import Crossing, crossings, first_crossing, grid
-from .engine_state import break_loop, get_state, read_sent
+from .engine_state import break_loop, get_rho, get_state, read_sent
 from .jacobian import PeriodMap, period_map, reduction
 
 NEWTON_STEPS = 5
@@ -103,7 +103,7 @@ def equilibrium(sim, steps: int = NEWTON_STEPS, tol: float = 1e-12):
     break_loop(engine)
     z = get_state(engine, 0)
     w = read_sent(engine)[0]  # the period just stepped sent s*, which the undelayed plant received
-    rho = float(engine.controller.rho[0])
+    rho = get_rho(engine, 0)
     kind, n = engine.kind, engine.n
     E, R = reduction(kind, n, rho)
     from .jacobian import step_columns  # noqa: PLC0415 - (one module: the map and its Jacobian)

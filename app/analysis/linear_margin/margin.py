@@ -75,6 +75,11 @@ def rho_values(rho: float | None, rho_range: tuple | None) -> list[float] | None
     return [float(x) for x in np.linspace(a, b, int(n))]
 
 
+def _same(a: float, b: float) -> bool:
+    """ρ values equal, NaN (no ρ: the reference system) equal to NaN."""
+    return a == b or (a != a and b != b)
+
+
 def _mode(lm: LoopMargin, joints) -> str:
     if lm.crossing is None:
         return lm.checked
@@ -90,18 +95,19 @@ def linear_result(scenario: Scenario, rho: float | None = None, rho_range=None, 
     z, w, pm, engine, residual = equilibrium(sim)
     joints = sim.robot.joint_names
     notes = [f"equilibrium at t = {hold.t:.3g} s of the undelayed run, refined by Newton (residual {residual:.1g})",
-             f"ρ = {hold.rho:.4g} held (the run's running max of ‖r‖∞)"]
+             f"ρ = {hold.rho:.4g} held (the run's running max of ‖r‖∞)" if hold.rho == hold.rho
+             else f"no ρ ({scenario.controller.type} has no adaptation)"]
     if hold.projection_active:
         notes.append("the projection is ACTIVE at the equilibrium: the linearization holds its scale factors")
     rhos = rho_values(rho, rho_range)
     main_rho = hold.rho if rho is None else float(rho)
-    if main_rho != hold.rho:
+    if not _same(main_rho, hold.rho):
         pm = period_map(engine, z, w, main_rho)
     lm = sampled_margin(pm)
     notes.append(lm.checked)
     by_rho = [(main_rho, lm.margin)]
     if rhos:
-        by_rho = [(r, lm.margin if r == main_rho else sampled_margin(period_map(engine, z, w, r), ()).margin)
+        by_rho = [(r, lm.margin if _same(r, main_rho) else sampled_margin(period_map(engine, z, w, r), ()).margin)
                   for r in rhos]
     cont = None
     if continuous and scenario.controller.type in ("l1", "mrac", "reference-system"):
@@ -127,16 +133,16 @@ def floquet_result(scenario: Scenario, rho: float | None = None, rho_range=None,
         notes.append("the projection is ACTIVE on the orbit: the linearization holds its scale factors")
     main_rho = orbit.rho if rho is None else float(rho)
     rhos = rho_values(rho, rho_range) or [main_rho]
-    if main_rho not in rhos:
+    if not any(_same(main_rho, r) for r in rhos):
         rhos = [main_rho] + rhos
     by_rho, main, guess = [], None, 0.2
     for r in rhos:
-        orb = orbit if r == orbit.rho else settle_orbit(scenario, rho=r, robot=robot)
+        orb = orbit if _same(r, orbit.rho) else settle_orbit(scenario, rho=r, robot=robot)
         fm = floquet_margin(orbit_maps(scenario, orb, robot), guess_s=guess)
         if math.isfinite(fm.margin) and fm.margin > 0:
             guess = fm.margin
         by_rho.append((r, fm.margin))
-        if r == main_rho:
+        if _same(r, main_rho):
             main = fm
     notes.append(f"largest multiplier just past the margin {main.multiplier:.4g} (|μ| = {abs(main.multiplier):.4f}), "
                  f"{main.evaluations} monodromies")

@@ -21,7 +21,7 @@ from app.errors import AppError
 from app.sim.batch_run import tracking_source
 from app.sim.engine import BatchSimulation
 
-from .engine_state import break_loop, get_states, projection_active, read_sent, set_rho
+from .engine_state import break_loop, get_rho, get_states, projection_active, read_sent, set_rho
 from .jacobian import jacobian_from, perturbations, reduction, step_columns
 from .settle import NotSettled, live_simulation, undelayed
 
@@ -69,7 +69,7 @@ def settle_orbit(scenario: Scenario, rho: float | None = None, periods: int = 2,
             raise NotSettled(f"{scenario.name}: the undelayed run diverged at t = {sim.t:.3g} s ({sim.reason})",
                              math.nan, sim.t)
     k0 = engine.k
-    held = float(engine.controller.rho[0]) if rho is None else float(rho)
+    held = get_rho(engine, 0) if rho is None else float(rho)
     Z, W = [], []
     for _ in range(P):
         Z.append(get_states(engine)[0])

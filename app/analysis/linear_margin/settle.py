@@ -17,7 +17,7 @@ from app.config import Scenario
 from app.errors import AppError
 from app.sim.simulation import Simulation
 
-from .engine_state import check_supported, get_state, projection_active
+from .engine_state import check_supported, get_rho, get_state, projection_active
 
 TOL = 1e-9  # largest scaled change of the state over one period at an equilibrium
 CHUNK_S = 0.25  # [s] between checks
@@ -85,7 +85,7 @@ def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: f
                              "use the periodic method (--method floquet)", residual, sim.t)
         if residual < tol:
             engine = sim.engine
-            return StaticHold(sim, sim.t, residual, float(engine.controller.rho[0]), projection_active(engine, 0))
+            return StaticHold(sim, sim.t, residual, get_rho(engine, 0), projection_active(engine, 0))
     raise NotSettled(f"{sc.name}: not a static hold: the undelayed run had not settled by t = {sim.t:.3g} s "
                      f"(largest scaled change of the state over one period {residual:.2g}, expected < {tol:g}): "
                      "use the periodic method (--method floquet) for a moving reference", residual, sim.t)
