@@ -3,7 +3,8 @@
 - linear: ``l1arm margin step`` (the settling run, Newton's refinement, the Jacobian, the crossing
   and its check), at the step's own dt (0.25 ms) and at 1 ms;
 - floquet: ``l1arm margin sinusoid`` (the orbit, 9425 Jacobians, the monodromies of the search);
-- map: the linear margin of the step's hold over Γ = 1e3…1e6 × ωc = 6…20 (6 × 6), at 1 ms, one core.
+- map: the linear margin of the step's hold over Γ = 1e3…1e6 × ωc = 6…20 (6 × 6), at 1 ms: half the
+  rows on each of 2 processes, each settling its 18 cells in one batch.
 
 Issue 19's targets on the 2-core machine: a static margin < 2 s including the settling run, a
 Floquet margin < 60 s, the map < 60 s. The wall times are this process's (the machine may be loaded:
@@ -16,22 +17,34 @@ import time
 
 import numpy as np
 
-from app.analysis.linear_margin.margin import compute_margin
+from app.analysis.linear_margin.margin import MarginResult, compute_margin, linear_results
 from app.config import load_scenario
+
+from .reproduce_margins_runs import run_jobs
 
 GAMMAS = tuple(float(g) for g in np.logspace(3, 6, 6))
 OMEGAS = (6.0, 8.0, 10.0, 12.0, 16.0, 20.0)
+WORKERS = 2  # the 2-core machine's
 
 
-def linear_map(gammas=GAMMAS, omegas=OMEGAS, sets=("sim.dt=0.001", "duration=4")) -> tuple[np.ndarray, float]:
-    """The linear margins [s] (len(omegas), len(gammas)) of the step's hold, and the wall time [s]."""
+def map_rows(omegas: tuple, gammas: tuple, sets: tuple) -> dict:
+    """Rows of the map: {ωc: [linear margin [s] per Γ]}, their settling runs in one batch (``linear_results``)."""
+    cells = [load_scenario("step", [*sets, f"controller.gamma={g}", f"controller.omega_c={w}"])
+             for w in omegas for g in gammas]
+    found = [r.margin if isinstance(r, MarginResult) else np.nan for r in linear_results(cells)]
+    return {w: found[i * len(gammas):(i + 1) * len(gammas)] for i, w in enumerate(omegas)}
+
+
+def linear_map(gammas=GAMMAS, omegas=OMEGAS, sets=("sim.dt=0.001", "duration=4"),
+               workers: int = WORKERS) -> tuple[np.ndarray, float]:
+    """The linear margins [s] (len(omegas), len(gammas)) of the step's hold and the wall time [s]
+    (process start-up included): the cells are independent, so the rows are shared out to ``workers``
+    processes, each settling its cells in one batch."""
     t0 = time.perf_counter()
-    out = np.full((len(omegas), len(gammas)), np.nan)
-    for i, w in enumerate(omegas):
-        for j, g in enumerate(gammas):
-            sc = load_scenario("step", [*sets, f"controller.gamma={g}", f"controller.omega_c={w}"])
-            out[i, j] = compute_margin(sc, "linear").margin
-    return out, time.perf_counter() - t0
+    omegas = [float(w) for w in omegas]
+    parts = [tuple(omegas[i::workers]) for i in range(workers) if omegas[i::workers]]
+    rows = run_jobs([(map_rows, part, tuple(gammas), tuple(sets)) for part in parts], len(parts))
+    return np.array([rows[w] for w in omegas]), time.perf_counter() - t0
 
 
 def margin_bench(quick: bool = False) -> dict:

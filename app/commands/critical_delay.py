@@ -76,7 +76,7 @@ def main(args) -> int:
 
     beside = beside_search(report.scenario, args.floquet)  # the horizon-free value, where the scenario allows it
     if beside is not None:
-        out[f"{beside[0]}_margin"], out["margin_rho"] = finite_or_none(beside[1]), beside[2]
+        out[f"{beside[0]}_margin"], out["margin_rho"] = finite_or_none(beside[1]), finite_or_none(beside[2])
     if args.json:
         print(json.dumps(out, allow_nan=False))
         return 0
@@ -90,6 +90,7 @@ def main(args) -> int:
         print(f"{head}: bounded up to {found.bounded_max * 1e3:.1f} ms, unbounded from "
               f"{found.unbounded_min * 1e3:.1f} ms ({found.runs} runs)")
     if beside is not None:
-        print(f"  {beside[0]} margin (no horizon, at ρ = {beside[2]:.4g}): {beside[1] * 1e3:.1f} ms — the limit the "
+        at = f"at ρ = {beside[2]:.4g}" if out["margin_rho"] is not None else "no ρ"
+        print(f"  {beside[0]} margin (no horizon, {at}): {beside[1] * 1e3:.1f} ms — the limit the "
               f"search approaches as the horizon ({report.horizon:g} s) grows")
     return 0

@@ -127,7 +127,7 @@ def run_jobs(jobs: list[tuple], workers: int, progress: Callable[[str], None] = 
     """Each job ``(function, *args)`` on ``workers`` processes (in this one for 1), in the order given,
     skipping those ``out["done"]`` names; the union of their dicts merged into ``out``, ``save(out)``
     after each job (a run stopped part-way keeps every finished job)."""
-    out = {} if out is None else out
+    out = {"done": []} if out is None else out
     out.setdefault("done", [])
     jobs = [j for j in jobs if job_key(j) not in out["done"]]
     t0 = time.perf_counter()

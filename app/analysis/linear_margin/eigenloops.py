@@ -45,22 +45,22 @@ def frequency_response(A, B, C, D, points: np.ndarray) -> np.ndarray:
 
 
 def _crossings_on(omegas: np.ndarray, L: np.ndarray, to_delay) -> list[Crossing]:
-    """Gain crossings between grid points (each eigen-loop tracked by nearest eigenvalue), refined linearly."""
+    """Gain crossings between grid points (each eigen-loop tracked by nearest eigenvalue), refined linearly.
+
+    The tracking is local: eigenvalue j at one point is matched to its nearest at the next, so every
+    interval is matched at once (the same pairs as following the loops point by point)."""
     lam_all, vec_all = np.linalg.eig(L)  # (P, m), (P, m, m): one batched call
+    prev = lam_all[:-1]
+    order = np.argmin(np.abs(prev[:, :, None] - lam_all[1:, None, :]), axis=2)  # (P − 1, m)
+    nxt = np.take_along_axis(lam_all[1:], order, axis=1)
+    a, b = np.abs(prev) - 1.0, np.abs(nxt) - 1.0
     found = []
-    lam_prev = lam_all[0]
-    for i in range(1, len(omegas)):
-        lam, vec = lam_all[i], vec_all[i]
-        order = np.argmin(np.abs(lam[None, :] - lam_prev[:, None]), axis=1)
-        lam, vec = lam[order], vec[:, order]
-        a, b = np.abs(lam_prev) - 1.0, np.abs(lam) - 1.0
-        for j in np.flatnonzero((a == 0.0) | (a * b < 0.0)):
-            s = a[j] / (a[j] - b[j]) if a[j] != b[j] else 0.0
-            w = omegas[i - 1] + s * (omegas[i] - omegas[i - 1])
-            ph = np.angle(lam_prev[j]) + s * np.angle(lam[j] / lam_prev[j])
-            ph = math.fmod(ph, 2.0 * math.pi) % (2.0 * math.pi)
-            found.append(Crossing(to_delay(ph, w), float(w), float(ph), vec[:, j].copy()))
-        lam_prev = lam
+    for i, j in zip(*np.nonzero((a == 0.0) | (a * b < 0.0))):
+        s = a[i, j] / (a[i, j] - b[i, j]) if a[i, j] != b[i, j] else 0.0
+        w = omegas[i] + s * (omegas[i + 1] - omegas[i])
+        ph = np.angle(prev[i, j]) + s * np.angle(nxt[i, j] / prev[i, j])
+        ph = math.fmod(ph, 2.0 * math.pi) % (2.0 * math.pi)
+        found.append(Crossing(to_delay(ph, w), float(w), float(ph), vec_all[i + 1][:, order[i, j]].copy()))
     return found
 
 

@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from app.config import Scenario
-from app.errors import UsageError
+from app.errors import AppError, UsageError
 from robots import RigidBodyDynamics
 
 from .continuous import continuous_loop
@@ -25,7 +25,7 @@ from .floquet import floquet_margin
 from .jacobian import period_map
 from .linear import LoopMargin, continuous_margin, equilibrium, sampled_margin
 from .orbit import orbit_maps, settle_orbit
-from .settle import settle
+from .settle import NotSettled, StaticHold, settle, settle_many
 
 METHODS = ("auto", "linear", "floquet")
 SETTLE_TOL = 1e-3  # the run settles this far (scaled change per period), Newton's method does the rest
@@ -87,10 +87,11 @@ def _mode(lm: LoopMargin, joints) -> str:
 
 
 def linear_result(scenario: Scenario, rho: float | None = None, rho_range=None, robot=None,
-                  continuous: bool = True) -> MarginResult:
+                  continuous: bool = True, hold: StaticHold | None = None) -> MarginResult:
+    """The linear margin at the scenario's hold (``hold``: settled already, e.g. by ``settle_many``)."""
     t0 = time.perf_counter()
     check_supported(scenario.controller.type)
-    hold = settle(scenario, robot, tol=SETTLE_TOL)
+    hold = settle(scenario, robot, tol=SETTLE_TOL) if hold is None else hold
     sim = hold.sim
     z, w, pm, engine, residual = equilibrium(sim)
     joints = sim.robot.joint_names
@@ -166,3 +167,22 @@ def compute_margin(scenario: Scenario, method: str = "auto", rho: float | None =
     if chosen == "linear":
         return linear_result(scenario, rho, rho_range, robot)
     return floquet_result(scenario, rho, rho_range, robot)
+
+
+def linear_results(scenarios: list[Scenario], robot=None) -> list[MarginResult | AppError]:
+    """The linear margins of many static holds sharing robot, dt and controller type (a map's cells):
+    their settling runs in one batch (``settle_many``), then each linearization; a cell's error in its place.
+    A cell's ``wall_time`` is its linearization's (the shared settling is not in it)."""
+    for sc in scenarios:
+        check_supported(sc.controller.type)
+    holds = settle_many(scenarios, robot, tol=SETTLE_TOL)
+    out: list = []
+    for sc, hold in zip(scenarios, holds):
+        if isinstance(hold, NotSettled):
+            out.append(hold)
+            continue
+        try:
+            out.append(linear_result(sc, robot=robot, hold=hold))
+        except AppError as exc:
+            out.append(exc)
+    return out

@@ -4,7 +4,8 @@ At a static hold (a constant reference: the step's target, static positioning) t
 closed loop is an equilibrium of the one-period map. The run goes on in chunks until the state's
 largest change over one period, scaled by (1 + |z|), falls below ``tol`` (``residual``), or
 fails with a clear error naming the residual: then it is not a static hold (a moving reference,
-noise, base motion, or a run that has not settled by ``max_time``).
+noise, base motion, or a run that has not settled by ``max_time``). ``settle_many`` settles many
+holds (a map's cells) in one batch.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ from app.config import Scenario
 from app.errors import AppError
 from app.sim.simulation import Simulation
 
-from .engine_state import check_supported, get_rho, get_state, projection_active
+from .engine_state import check_supported, get_rho, get_state, get_states, projection_active, read_sent, set_applied, \
+    set_rho, set_states
 
 TOL = 1e-9  # largest scaled change of the state over one period at an equilibrium
 CHUNK_S = 0.25  # [s] between checks
@@ -89,3 +91,49 @@ def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: f
     raise NotSettled(f"{sc.name}: not a static hold: the undelayed run had not settled by t = {sim.t:.3g} s "
                      f"(largest scaled change of the state over one period {residual:.2g}, expected < {tol:g}): "
                      "use the periodic method (--method floquet) for a moving reference", residual, sim.t)
+
+
+def settle_many(scenarios: list[Scenario], robot=None, tol: float = TOL) -> list[StaticHold | NotSettled]:
+    """``settle`` of many static holds of one batch key (robot, dt, type: a map's cells) in one batch
+    run in lockstep; each run's hold (its state, sent signal, ρ and time) is handed to a single-run
+    simulation of its own scenario, as ``settle`` would leave it. A run that diverges or has not
+    settled by 3 × the longest duration gets its ``NotSettled`` in its place."""
+    from app.sim.batch_run import tracking_source
+    from app.sim.engine import BatchSimulation
+
+    for sc in scenarios:
+        if sc.noise.velocity > 0.0 or sc.base_motion.enabled:
+            raise NotSettled(f"{sc.name}: not a static hold (velocity noise or base motion keeps it moving)", np.nan, 0.0)
+    sims = [live_simulation(sc, robot) for sc in scenarios]
+    robot = sims[0].robot
+    batch = BatchSimulation([undelayed(sc) for sc in scenarios], robot, tracking_source(robot),
+                            delay_capacity_s=scenarios[0].sim.dt)
+    limit = 3.0 * max(sc.duration for sc in scenarios)
+    chunk = max(1, int(round(CHUNK_S / batch.dt)))
+    out: list = [None] * len(scenarios)
+    residual = np.full(len(scenarios), np.inf)
+    while batch.t < limit and any(o is None for o in out):
+        for _ in range(chunk - 1):
+            batch.step(estimates=False)
+        z0 = get_states(batch)
+        batch.step(estimates=False)
+        z1 = get_states(batch)
+        residual = np.max(np.abs(z1 - z0) / (1.0 + np.abs(z0)), axis=1)
+        sent = read_sent(batch)
+        for k, sim in enumerate(sims):
+            if out[k] is not None:
+                continue
+            if batch.status[k] != "ok":
+                out[k] = NotSettled(f"{scenarios[k].name}: the undelayed run diverged at t = {batch.t:.3g} s "
+                                    f"({batch.reason[k]}): no equilibrium to linearize about", np.nan, batch.t)
+            elif residual[k] < tol:
+                engine = sim.engine
+                engine.k, engine.t = batch.k, batch.t
+                set_states(engine, z1[k:k + 1])
+                set_rho(engine, get_rho(batch, k))
+                set_applied(engine, sent[k:k + 1])
+                out[k] = StaticHold(sim, batch.t, float(residual[k]), get_rho(batch, k), projection_active(batch, k))
+    return [o if o is not None else NotSettled(
+        f"{scenarios[k].name}: not a static hold: the undelayed run had not settled by t = {batch.t:.3g} s (largest "
+        f"scaled change of the state over one period {residual[k]:.2g}, expected < {tol:g})", residual[k], batch.t)
+        for k, o in enumerate(out)]

@@ -64,7 +64,8 @@ def linear_text(state: MarginState) -> str:
         "> 5 s" if math.isinf(state.linear_s) else f"{state.linear_s * 1e3:.0f} ms")
     if state.linear_method == "floquet":
         return f"delay margin {ms} (Floquet at ρ = {state.linear_rho:.3g}; valid while ρ does not grow)"
-    return f"delay margin {ms} (linearized at the hold, ρ = {state.linear_rho:.3g})"
+    rho = f"ρ = {state.linear_rho:.3g}" if math.isfinite(state.linear_rho) else "no ρ"  # (the reference system)
+    return f"delay margin {ms} (linearized at the hold, {rho})"
 
 
 def margin_text(state: MarginState, now: float) -> str:
