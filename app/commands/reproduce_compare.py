@@ -40,7 +40,7 @@ def _rms(row: dict) -> str:
 
 def _ms(found, unit: str = "") -> str:
     if math.isnan(found.bounded_max):
-        return "none (diverges undelayed)"
+        return "none (diverges undelayed at dt = 1 ms)"
     if math.isinf(found.unbounded_min):
         return f"> {MAX_DELAY_S * 1e3:.0f}{unit} (none found)"
     return f"{found.bounded_max * 1e3:.0f}{unit}"
@@ -82,7 +82,7 @@ def _reading(table: dict, crit: dict) -> list[str]:
            f" its max |u_T| is {late['peak']:.2f} N m and its RMS du_T/dt {late['rate']:.2f} N m/s"
            f" (L1: {late_l1['peak']:.2f} and {late_l1['rate']:.2f})." if late and late_l1 else ""),
         "- **Delay margin** (each law's own computed part u delayed and the g r servo applied at once, as for"
-        f" L1 in the paper; {CRITICAL_DELAY_HORIZONS_S[-1]:g} s horizon): "
+        f" L1 in the paper; {CRITICAL_DELAY_HORIZONS_S[-1]:g} s horizon, dt = 1 ms): "
         + ", ".join(f"{k} {_ms(c, ' ms')}" for k, c in crit.items()) + ". "
         + (f"Of the laws that act (pd's u = 0 delays nothing), {' and '.join(survivors)}"
            f" {'survives' if len(survivors) == 1 else 'survive'} the 180 ms delay"
@@ -93,8 +93,9 @@ def _reading(table: dict, crit: dict) -> list[str]:
         " undelayed servo), computed torque its whole torque — so read a margin with that in mind.",
         "- **Where L1 wins, where it does not**: it needs no model and no regressor, and it keeps the widest"
         " delay margin of the laws that act"
-        + (f"; MRAC (u = η̂ without C(s)) at the same Γ diverges at {diverged['mrac']:.3g} s undelayed"
-           if "mrac" in diverged else "")
+        + (f"; MRAC (u = η̂ without C(s)) at the same Γ diverges at {diverged['mrac']:.3g} s undelayed at dt = 1 ms"
+           " (the sampling's: its continuous law is stable there, section \"Delay margin: simulated search against"
+           " linearization\")" if "mrac" in diverged else "")
         + ". It does not track best: with a known structure the model-based laws track far better, and l1-pc"
         + (f" and the reference system track ×{l1 / ok['l1-pc']:.1f} better than the gradient law at the price of"
            f" the margin ({_ms(crit['l1-pc'], ' ms')} and {_ms(crit['reference-system'], ' ms')})"

@@ -158,6 +158,16 @@ def ratchet_text(r: dict, figure: str) -> list[str]:
             "undelayed orbit's ρ: the margin is one at a given ρ, valid while ρ does not grow."]
 
 
+def drag_text(r: dict) -> list[str]:
+    rows = "; ".join(f"{d * 1e3:.0f} ms: ρ = {rho:.4g}, margin {ms(m)} ms" for d, rho, m in r["rows"])
+    return ["", "**The drag task: a search below the linear margin.** The dashboard's drag task (dt = 1 ms) holds "
+            f"its home pose first; linearized there at the undelayed run's ρ = {r['rho']:.4g} its margin is "
+            f"{ms(r['margin'])} ms, while its 20 s simulated search says 154 ms (README, Margins). With the delay on "
+            f"from rest the run's first second lifts ρ, and the linear margin at the ρ each run reaches falls to "
+            f"just below the search's answer ({rows}): the ρ ratchet again, not the hold or the switching (the same "
+            "search with the wrist never attached and no switching gives the same 154 / 155 ms bracket)."]
+
+
 def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horizons=HORIZONS) -> str:
     """The section's markdown from the jobs' results (``collect``); its figures written into ``out_dir``."""
     out = ["## Delay margin: simulated search against linearization", "",
@@ -181,6 +191,8 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
     if "ratchet" in res:
         r = res["ratchet"]
         out += ratchet_text(r, ratchet_figure(r["t"], r["rho"], r["delay"], r["end"], out_dir / "margin_rho_ratchet.png").name)
+    if "drag" in res:
+        out += drag_text(res["drag"])
     if "paper_gap" in res:
         out += paper_gap_reading(res["paper_gap"])
     return "\n".join(out) + "\n"

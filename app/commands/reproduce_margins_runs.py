@@ -13,6 +13,7 @@ writes every file).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import multiprocessing
 import os
@@ -32,6 +33,7 @@ from app.errors import AppError
 from app.sim.simulation import Simulation
 
 SEARCH_RESOLUTION_S, SEARCH_HIGH_S = 0.001, 0.5
+DRAG_DELAYS_S = (0.150, 0.154, 0.156)  # [s] around the dashboard's 20 s search of the drag task (154 ms)
 
 
 def cases(omegas, gammas) -> list[tuple[str, list[str]]]:
@@ -82,6 +84,24 @@ def ratchet_job(delay_s: float, duration: float = 60.0, every: int = 50) -> dict
             rho.append(float(sim.engine.controller.rho[0]))
     end = f"diverged at {sim.t:.1f} s" if sim.status != "ok" else f"bounded to {duration:g} s"
     return {"ratchet": {"t": t, "rho": rho, "end": end, "delay": delay_s}}
+
+
+def drag_job(delays_s: tuple, settle_s: float = 3.5) -> dict:
+    """The dashboard's drag task: its hold's linear margin at the undelayed run's ρ, and for each delay
+    the ρ a run from rest with that delay reaches in ``settle_s`` [s] and the margin at that ρ."""
+    from app.dashboard.live_scenario import scenario_for
+    from app.dashboard.settings import Settings
+
+    sc = scenario_for(dataclasses.replace(Settings(), mode="drag"))
+    base = compute_margin(sc, "linear")
+    rows = []
+    for d in delays_s:
+        sim = Simulation(with_delay(sc, d, settle_s))
+        while sim.t < settle_s - 1e-9 and sim.step() is not None:
+            pass
+        rho = float(sim.engine.controller.rho[0])
+        rows.append([d, rho, compute_margin(sc, "linear", rho=rho).margin])
+    return {"drag": {"margin": base.margin, "rho": base.rho, "rows": rows}}
 
 
 def merge(into: dict, part: dict) -> None:
@@ -166,7 +186,7 @@ def section_jobs(out_dir: Path, omegas, gammas, horizons, search: bool, sinusoid
     margins (one job per case) and the longer horizons; each search job one ωc's cases."""
     cl = cases(omegas, gammas)
     by_omega = [[c for c in cl if c[0].endswith(f"ωc = {w:g}") or f"ωc = {w:g}," in c[0]] for w in omegas]
-    jobs = [(linear_job, cl), (paper_gap_job, tuple(payloads)), (ratchet_job, ratchet_delay_s)]
+    jobs = [(linear_job, cl), (paper_gap_job, tuple(payloads)), (ratchet_job, ratchet_delay_s), (drag_job, DRAG_DELAYS_S)]
     if dt_study:
         jobs.append((dt_study_job, str(out_dir)))
     searches = [[(search_job, name, base, group, h) for group in by_omega

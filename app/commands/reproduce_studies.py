@@ -15,7 +15,7 @@ from .sweep import run_sweep
 
 
 def _ms(x) -> str:
-    return "none (diverges undelayed)" if x is None else f"{x * 1e3:.0f}"
+    return "none (diverges undelayed at dt = 1 ms)" if x is None else f"{x * 1e3:.0f}"
 
 
 def _run(name: str, out_dir: Path, workers: int | None = None) -> list[dict]:
@@ -32,7 +32,7 @@ def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[
     gammas = sorted({g for g, _ in by})
     for g in gammas[::2]:  # every decade
         l1, mrac = by[(g, "l1")], by[(g, "mrac")]
-        rows.append(Row(f"delay margin, Γ = {g:.0e}", "critical delay over 30 s, L1 / MRAC [ms]",
+        rows.append(Row(f"delay margin, Γ = {g:.0e}", "critical delay over 30 s at dt = 1 ms, L1 / MRAC [ms]",
                         f"{_ms(l1['critical_delay'])} / {_ms(mrac['critical_delay'])}", "—",
                         f"max RMS error L1 {fmt(l1['max_rms_error'])}, MRAC {fmt(mrac['max_rms_error'])} rad; "
                         f"Floquet margin (1 ms, the orbit's ρ) L1 {_ms(l1.get('floquet_margin'))}, "
@@ -50,8 +50,10 @@ def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[
         " is the 1 ms sampling's: the sampled margin falls as dt shrinks at large Γ (`l1arm sweep margin-vs-dt`, section \"Delay margin:"
         " simulated search against linearization\"). MRAC (u = η̂, no C(s)) has the larger margin at small Γ"
         + (f" (up to Γ = {max(larger):.0e})" if larger else "")
-        + (f" and none from Γ = {gone:.0e} on: at dt = 1 ms it diverges without any delay (the sampling again: its"
-           " continuous law is bounded there, with a margin of a few ms, below one period)." if gone else "."))
+        + (f" and none from Γ = {gone:.0e} on: at dt = 1 ms it diverges without any delay (at Γ = 1e5 the sampling's:"
+           " linearized at the step's hold its continuous law is stable there, with a margin of a few ms that the 1"
+           " and 0.5 ms loops lose — the margin-vs-dt rows of the section \"Delay margin\"; from Γ = 1e6 on it has no"
+           " bounded hold at any dt tried, 0.1 ms included)." if gone else "."))
 
 
 def paper_gap_rows(out_dir: Path, rows: list[Row], notes: list[str]) -> None:
