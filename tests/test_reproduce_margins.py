@@ -31,13 +31,13 @@ def test_jobs_merge_lists_and_dicts_and_skip_what_is_done():
 
 
 def test_the_jobs_cover_every_case_and_horizon_once():
-    """section_jobs has one search per (scenario, ωc, horizon), one Floquet job per case, the quick jobs first."""
+    """section_jobs has one search per (scenario, horizon) over every case, one Floquet job per case, the quick jobs first."""
     jobs = runs.section_jobs(None, (8.0, 12.0), GAMMAS, HORIZONS, True, True, 0.2, (1.25,), True)
     names = [j[0].__name__ for j in jobs]
-    assert names[:4] == ["linear_job", "paper_gap_job", "ratchet_job", "dt_study_job"]
+    assert names[:5] == ["linear_job", "paper_gap_job", "ratchet_job", "drag_job", "dt_study_job"]
     searched = [(j[1], tuple(c[0] for c in j[3]), j[4]) for j in jobs if j[0] is runs.search_job]
-    assert len(searched) == len(set(searched)) == 2 * 2 * len(HORIZONS)
-    assert all(len(cases) == len(GAMMAS) + 1 for _, cases, _ in searched)  # each ωc's L1 cases and its reference system
+    assert len(searched) == len(set(searched)) == 2 * len(HORIZONS)
+    assert all(len(cases) == 2 * (len(GAMMAS) + 1) for _, cases, _ in searched)  # each ωc's L1 cases and reference
     assert names.count("floquet_job") == 2 * (len(GAMMAS) + 1)
     assert len({runs.job_key(j) for j in jobs}) == len(jobs)
 

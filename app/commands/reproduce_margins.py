@@ -26,7 +26,7 @@ from app.outputs.atomic import check_out_dir, write_text_atomic
 from app.outputs.margin_figures import margin_vs_gamma_figure, ratchet_figure
 from app.outputs.paper_numbers import PAPER
 
-from .reproduce_margins_runs import cases, ms, run_jobs, section_jobs
+from .reproduce_margins_runs import SEARCH_HIGH_S, cases, ms, run_jobs, section_jobs
 
 HORIZONS = (30.0, 60.0, 120.0)
 OMEGAS = (8.0, 12.0, 20.0)
@@ -43,7 +43,10 @@ def searched(res: dict, name: str) -> dict:
 
 def _search(res: dict, name: str, label: str, h: float) -> str:
     found = searched(res, name)
-    return ms(found[(label, h)]) if (label, h) in found else "not run"
+    if (label, h) not in found:
+        return "not run"
+    v = found[(label, h)]
+    return f"≥ {SEARCH_HIGH_S * 1e3:.0f}" if v is not None and v >= SEARCH_HIGH_S - 1e-9 else ms(v)
 
 
 def _rho(x) -> str:
@@ -77,6 +80,23 @@ def sinusoid_table(res: dict, omegas, gammas, horizons) -> list[str]:
         cells += [_search(res, "sinusoid", label, h) for h in horizons]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines
+
+
+def below_linear(res: dict, omegas, gammas, horizons) -> list[str]:
+    """The static cases whose longest search run lands below the linear margin at 1 ms (a reading, or nothing)."""
+    found, lin = searched(res, "step"), res.get("linear", {})
+    below = []
+    for label, _ in cases(omegas, gammas):
+        done = [h for h in horizons if (label, h) in found]
+        r = lin.get(label, {}).get("1ms", {})
+        v = found[(label, done[-1])] if done else None
+        if v is not None and v < SEARCH_HIGH_S - 1e-9 and r and "error" not in r and v < r["margin"] - 0.0015:
+            below.append(f"{label} ({ms(found[(label, done[-1])])} over {done[-1]:g} s against {ms(r['margin'])})")
+    if not below:
+        return []
+    return ["", "Where a search lands below the linear margin — " + "; ".join(below) + " — the delayed run's own "
+            "transient from rest lifted ρ above the undelayed run's, and the linear margin is one at a given ρ (it "
+            "falls as ρ grows: `l1arm margin step --rho-range`); the ρ ratchet below, and the drag task's reading."]
 
 
 def dt_table(rows: list[dict]) -> list[str]:
@@ -176,8 +196,11 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
            "u ramp, delay line) at a static hold, or takes the Floquet multipliers of its monodromy along the "
            "sinusoid's orbit, with ρ (the running max of ‖r‖∞) held. Every number states its dt. ρ is each "
            "undelayed run's own (its transient sets it, and that differs with dt at small Γ).", "",
+           "The search: delays on a 1 ms grid up to 500 ms, a run bounded when it ends without leaving the "
+           "divergence bound; 500 ms means bounded at every delay tried.", "",
            "### Static hold (step target, α = 1)", ""]
     out += static_table(res, omegas, gammas, horizons)
+    out += below_linear(res, omegas, gammas, horizons)
     if "floquet" in res:
         out += ["", "### Sinusoid (dt = 1 ms; Floquet at the undelayed orbit's ρ)", ""]
         out += sinusoid_table(res, omegas, gammas, horizons)

@@ -4,8 +4,8 @@ The section's grid (static hold and sinusoid × ωc × Γ and the reference syst
 margins; the simulated search at three horizons; the ρ ratchet's run; the paper-gap runs; the
 ``margin-vs-dt`` study) is a list of jobs, each a module-level function of picklable arguments
 returning plain data. The searches of one scenario and horizon run in lockstep
-(``critical_search.bracket_searches``: each round's delays of every case in one batch of ~250
-runs, ×3.4 cheaper per run than the 16 of one search), the Floquet margins one job per case.
+(``critical_search.bracket_searches``: each round's delays of every case in one batch, cheaper per
+run than the 16 of one search, so that 4 delays per round suffice), the Floquet margins one job per case.
 ``run_jobs`` runs them on ``workers`` spawned processes, biggest first, and calls ``progress``
 as each ends; a failing job ends the section with its error (nothing half-written: the parent
 writes every file).
@@ -33,6 +33,7 @@ from app.errors import AppError
 from app.sim.simulation import Simulation
 
 SEARCH_RESOLUTION_S, SEARCH_HIGH_S = 0.001, 0.5
+SEARCH_POINTS = 4  # delays per case and round: 4 rounds of 4 (16 runs) instead of 3 of 16 (48); the cases fill the batch
 DRAG_DELAYS_S = (0.150, 0.154, 0.156)  # [s] around the dashboard's 20 s search of the drag task (154 ms)
 
 
@@ -70,7 +71,7 @@ def search_job(name: str, base_sets: list[str], case_list: list, horizon: float)
     """Every case's simulated critical delay (the largest bounded delay [s]) over ``horizon`` [s], in lockstep:
     rows [scenario, case, horizon, delay]."""
     scs = [load_scenario(name, [*base_sets, *sets, f"duration={horizon}"]) for _, sets in case_list]
-    found = bracket_searches(scs, DelaySearchArgs(None, SEARCH_RESOLUTION_S, SEARCH_HIGH_S))
+    found = bracket_searches(scs, DelaySearchArgs(None, SEARCH_RESOLUTION_S, SEARCH_HIGH_S), SEARCH_POINTS)
     return {"search": [[name, label, horizon, s.found.bounded_max] for (label, _), s in zip(case_list, found)]}
 
 
@@ -183,15 +184,14 @@ def section_jobs(out_dir: Path, omegas, gammas, horizons, search: bool, sinusoid
                  payloads: tuple, dt_study: bool) -> list[tuple]:
     """The section's jobs, in the order a partial run is most useful in: the quick margins, the paper
     gap, the ratchet's run and the dt study, then the searches at the shortest horizon, the Floquet
-    margins (one job per case) and the longer horizons; each search job one ωc's cases."""
+    margins (one job per case) and the longer horizons; each search job every case of one scenario and
+    horizon (their rounds share one batch of ~70 runs)."""
     cl = cases(omegas, gammas)
-    by_omega = [[c for c in cl if c[0].endswith(f"ωc = {w:g}") or f"ωc = {w:g}," in c[0]] for w in omegas]
     jobs = [(linear_job, cl), (paper_gap_job, tuple(payloads)), (ratchet_job, ratchet_delay_s), (drag_job, DRAG_DELAYS_S)]
     if dt_study:
         jobs.append((dt_study_job, str(out_dir)))
-    searches = [[(search_job, name, base, group, h) for group in by_omega
-                 for name, base in (("step", ["sim.dt=0.001"]), ("sinusoid", [])) if name == "step" or sinusoid]
-                for h in sorted(horizons)] if search else []
+    searches = [[(search_job, name, base, cl, h) for name, base in (("step", ["sim.dt=0.001"]), ("sinusoid", []))
+                 if name == "step" or sinusoid] for h in sorted(horizons)] if search else []
     floquet = [(floquet_job, label, sets) for label, sets in cl] if sinusoid else []
     return jobs + (searches[0] if searches else []) + floquet + [j for group in searches[1:] for j in group]
 
