@@ -64,3 +64,6 @@ def test_the_label_leads_with_the_horizon_free_number_and_says_its_method():
     assert "simulated search computing… 12 s" in text
     waiting = MarginState("computing", job, started_at=1.0)
     assert "linearizing, 3 s" in margin_text(waiting, 4.0)
+    no_rho = MarginState("done", job, 0.085, 0.086, 20, finished_at=1.0, linear_method="linear", linear_s=0.077,
+                         linear_rho=math.nan)  # the reference system has no ρ
+    assert margin_text(no_rho, 2.0).startswith("delay margin 77 ms (linearized at the hold, no ρ)")

@@ -198,9 +198,10 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
            "undelayed run's own (its transient sets it, and that differs with dt at small Γ).", "",
            "The search: delays on a 1 ms grid up to 500 ms, a run bounded when it ends without leaving the "
            "divergence bound; 500 ms means bounded at every delay tried.", "",
-           "### Static hold (step target, α = 1)", ""]
-    out += static_table(res, omegas, gammas, horizons)
-    out += below_linear(res, omegas, gammas, horizons)
+           ]
+    if "linear" in res:
+        out += ["### Static hold (step target, α = 1)", "", *static_table(res, omegas, gammas, horizons)]
+        out += below_linear(res, omegas, gammas, horizons)
     if "floquet" in res:
         out += ["", "### Sinusoid (dt = 1 ms; Floquet at the undelayed orbit's ρ)", ""]
         out += sinusoid_table(res, omegas, gammas, horizons)
