@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -109,7 +110,8 @@ def test_the_lifted_monodromy_is_the_formed_one(step_hold):
 def test_the_reference_system_has_a_margin_without_a_rho():
     """The reference system (no adaptation, no ρ) is linearized: a finite margin at ρ = NaN, near its continuous limit."""
     res = compute_margin(load_scenario("step", [*STEP_1MS, "controller.type=reference-system", "duration=4"]), "linear")
-    assert math.isnan(res.rho) and res.as_json()["rho"] is None
+    assert math.isnan(res.rho) and res.as_json()["rho"] is None and res.as_json()["margin_by_rho"][0][0] is None
+    json.dumps(res.as_json(), allow_nan=False)  # the CLI's --json
     assert 0.0 < res.margin < 0.5 and len(res.margin_by_rho) == 1
     assert abs(res.margin - res.continuous_margin) < 0.05 * res.continuous_margin
 

@@ -88,7 +88,8 @@ def print_margin(report: MarginReport, as_json: bool) -> None:
         print(json.dumps(r.as_json(), allow_nan=False))
         return
     ms = lambda x: "∞" if x is None or not math.isfinite(x) else f"{x * 1e3:.1f} ms"  # noqa: E731
-    print(f"delay margin of {r.scenario} ({r.method}, dt = {r.dt * 1e3:g} ms): {ms(r.margin)} at ρ = {r.rho:.4g}")
+    at = f"at ρ = {r.rho:.4g}" if math.isfinite(r.rho) else "(no ρ: the controller has no adaptation)"
+    print(f"delay margin of {r.scenario} ({r.method}, dt = {r.dt * 1e3:g} ms): {ms(r.margin)} {at}")
     if r.continuous_margin is not None:
         print(f"  continuous limit (dt → 0): {ms(r.continuous_margin)}")
     if r.crossover_frequency is not None:

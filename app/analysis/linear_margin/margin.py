@@ -54,7 +54,7 @@ class MarginResult:
         return {"scenario": self.scenario, "method": self.method, "margin": fin(self.margin),
                 "continuous_margin": fin(self.continuous_margin), "crossover_frequency": fin(self.crossover_frequency),
                 "rho": fin(self.rho), "mode": self.mode,
-                "margin_by_rho": [[float(r), fin(m)] for r, m in self.margin_by_rho], "wall_time": self.wall_time}
+                "margin_by_rho": [[fin(r), fin(m)] for r, m in self.margin_by_rho], "wall_time": self.wall_time}
 
 
 def pick_method(scenario: Scenario, method: str) -> str:
