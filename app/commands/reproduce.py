@@ -54,7 +54,7 @@ def reproduce(out_dir: Path, progress: Callable[[str], None] = lambda m: None) -
     ctx["dt"] = {n: load_scenario(n).sim.dt for n in ("sinusoid", "step", "switching")}
     text = render(rows, figures, started, ctx)
     margins = out_dir / "margins.md"  # "Delay margin: simulated search against linearization" (reproduce_margins),
-    if margins.is_file():  # generated on its own: `python -m app.commands.reproduce_margins OUT` (hours on 2 cores)
+    if margins.is_file():  # generated on its own: `python -m app.commands.reproduce_margins OUT` (2 processes, resumable)
         text = text.rstrip("\n") + "\n\n" + margins.read_text(encoding="utf-8")
     return write_text_atomic(out_dir / "report.md", text)
 

@@ -6,9 +6,11 @@ sampled at the dt stated, and the continuous limit where there is one) beside th
 delay at several horizons; the ρ ratchet (why short horizons overstate and long ones land below the
 Floquet margin) with a figure; the sampling's share from the ``margin-vs-dt`` study's rows.
 
-``margin_section(out_dir, ...)`` returns the markdown and writes its figure into ``out_dir``.
-``python -m app.commands.reproduce_margins OUT [--quick]`` writes OUT/margins.md alone (the whole
-report's regeneration is long: see the module's README note).
+``collect(out_dir, ...)`` runs the section's jobs (``reproduce_margins_runs``: 2 worker processes,
+the results kept in OUT/margins_data.json after each job, so a stopped run goes on where it
+stopped); ``margin_section(out_dir, results)`` returns the markdown and writes its figures.
+``python -m app.commands.reproduce_margins OUT [--quick] [--only JOBS] [--render]`` writes
+OUT/margins.md, which ``l1arm reproduce --out OUT`` appends to its report.
 """
 
 from __future__ import annotations
