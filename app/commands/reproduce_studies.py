@@ -45,10 +45,12 @@ def margin_rows(out_dir: Path, rows: list[Row], figures: list[str], notes: list[
     notes.append(
         f"- **Delay margin over Γ** (`l1arm sweep margin-vs-gamma`): L1's critical delay falls from "
         f"{_ms(l1_margin[0])} ms at Γ = {gammas[0]:.0e} and levels off at {_ms(min(tail)) if tail else '—'}–"
-        f"{_ms(max(tail)) if tail else '—'} ms for Γ ≥ 1e6 at dt = 1 ms: fast adaptation does not take the margin to"
-        " zero (its continuous limit tends to the reference system's), the architecture's claim; the level itself"
-        " is the 1 ms sampling's: the sampled margin falls as dt shrinks at large Γ (`l1arm sweep margin-vs-dt`, section \"Delay margin:"
-        " simulated search against linearization\"). MRAC (u = η̂, no C(s)) has the larger margin at small Γ"
+        f"{_ms(max(tail)) if tail else '—'} ms for Γ ≥ 1e6 over 30 s at dt = 1 ms: fast adaptation does not take the"
+        " margin to zero, the architecture's claim. That level is the search's, not the loop's margin: runs past the"
+        " linearized margin stay bounded over the horizon (ρ ratchets up and the oscillation settles), while the"
+        " linearized 1 ms loop's margin goes on falling towards the reference system's, and the sampling moves it"
+        " little there (section \"Delay margin: simulated search against linearization\"). MRAC (u = η̂, no C(s))"
+        " has the larger margin at small Γ"
         + (f" (up to Γ = {max(larger):.0e})" if larger else "")
         + (f" and none from Γ = {gone:.0e} on: at dt = 1 ms it diverges without any delay (at Γ = 1e5 the sampling's:"
            " linearized at the step's hold its continuous law is stable there, with a margin of a few ms that the 1"
