@@ -101,6 +101,30 @@ def below_linear(res: dict, omegas, gammas, horizons) -> list[str]:
             "falls as ρ grows: `l1arm margin step --rho-range`); the ρ ratchet below, and the drag task's reading."]
 
 
+def above_linear(res: dict, omegas, gammas, horizons) -> list[str]:
+    """The cases whose shortest search lands far above the horizon-free margin (> 1.3 ×): the search's level."""
+    far = []
+    for name, key in (("step", "linear"), ("sinusoid", "floquet")):
+        found = searched(res, name)
+        for label, _ in cases(omegas, gammas):
+            done = [h for h in horizons if (label, h) in found]
+            r = res.get(key, {}).get(label, {})
+            r = r.get("1ms", {}) if key == "linear" else r
+            v = found[(label, done[0])] if done else None
+            if v is None or not r or "error" in r or not 0 < r["margin"] < math.inf or v >= SEARCH_HIGH_S - 1e-9:
+                continue
+            if v > 1.3 * r["margin"]:
+                far.append(f"{name} {label}: {ms(v)} over {done[0]:g} s against {ms(r['margin'])}")
+    if not far:
+        return []
+    return ["", "**Where the search stays far above the horizon-free margin** (" + "; ".join(far) + "): runs past the "
+            "margin at the undelayed run's ρ ratchet ρ up in their transient, and at large Γ the margin is not "
+            "monotone in ρ, so a run can settle at a ρ where it is stable and stay bounded over the horizon (README, "
+            "Margins: a 110 ms sinusoid run at Γ = 1e6 settles at ρ = 7.0, where the Floquet margin is 116 ms). The "
+            "search's level there is set by where the ratchet stops; it is boundedness over a horizon, not the "
+            "stability of the undelayed loop."]
+
+
 def dt_table(rows: list[dict]) -> list[str]:
     """The margin-vs-dt study: the sampled linear margin per dt beside the continuous one, over Γ, L1 and MRAC."""
     dts = sorted({r["sim.dt"] for r in rows}, reverse=True)
@@ -207,6 +231,7 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
     if "floquet" in res:
         out += ["", "### Sinusoid (dt = 1 ms; Floquet at the undelayed orbit's ρ)", ""]
         out += sinusoid_table(res, omegas, gammas, horizons)
+    out += above_linear(res, omegas, gammas, horizons)
     fig = margin_vs_gamma_figure(figure_panels(res, omegas, gammas, horizons), gammas, out_dir / "margin_vs_gamma.png")
     out += ["", f"![margins over Γ]({fig.name})", "",
             "Lines: the horizon-free margins (solid: the sampled loop at the dt named; dashed: the continuous "
@@ -219,6 +244,12 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
         out += ratchet_text(r, ratchet_figure(r["t"], r["rho"], r["delay"], r["end"], out_dir / "margin_rho_ratchet.png").name)
     if "drag" in res:
         out += drag_text(res["drag"])
+    missing = sorted({h for name in ("step", "sinusoid") for label, _ in cases(omegas, gammas) for h in horizons
+                      if (label, h) not in searched(res, name)})
+    if missing:
+        out += ["", f"Searches marked *not run* ({', '.join(f'{h:g} s' for h in missing)}) had not finished when this "
+                "section was written (the machine was shared and loaded); `python -m app.commands.reproduce_margins "
+                f"OUT` goes on from OUT/{DATA} where it stopped."]
     if "paper_gap" in res:
         out += paper_gap_reading(res["paper_gap"])
     return "\n".join(out) + "\n"
