@@ -234,8 +234,8 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
     out += above_linear(res, omegas, gammas, horizons)
     fig = margin_vs_gamma_figure(figure_panels(res, omegas, gammas, horizons), gammas, out_dir / "margin_vs_gamma.png")
     out += ["", f"![margins over Γ]({fig.name})", "",
-            "Lines: the horizon-free margins (solid: the sampled loop at the dt named; dashed: the continuous "
-            "limit); markers: the simulated search at each horizon; dotted: the reference system."]
+            "Lines: the horizon-free margins (solid: the sampled loop at 1 ms; dash-dot: at 0.25 ms; dashed: the "
+            "continuous limit); markers: the simulated search at each horizon; dotted: the reference system."]
     if "dt_study" in res:
         out += ["", "### The sampling's share (`l1arm sweep margin-vs-dt`: the step hold's linear margin)", ""]
         out += dt_table(res["dt_study"])

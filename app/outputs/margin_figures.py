@@ -112,8 +112,8 @@ def margin_vs_gamma_figure(panels: dict, gammas, path: Path) -> Path:
                                 label=f"ωc = {w:g}: {name}")
                     searches += 1
                 else:
-                    ax.semilogx(gammas, y, "-" if "continuous" not in name else "--", color=color,
-                                label=f"ωc = {w:g}: {name}")
+                    style = "--" if "continuous" in name else "-." if "0.25" in name else "-"
+                    ax.semilogx(gammas, y, style, color=color, label=f"ωc = {w:g}: {name}")
         ax.set_xlabel("Γ"), ax.set_ylabel("delay margin [ms]")
         ax.set_title(f"{title} (dotted: the reference system)", fontsize=9)
         ax.grid(alpha=0.3, which="both"), ax.legend(fontsize=6, ncol=2)
