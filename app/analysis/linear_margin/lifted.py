@@ -10,8 +10,9 @@ for every delay d ≥ l:
 ``lift`` forms the T_a once per orbit (one pass over the period, columns N + L m); ``operator``
 is the monodromy at a delay of d as a ``LinearOperator``: one product with each T_a, the signals
 kept in one array of d + P rows. One product costs P/L small matrix products instead of P, and
-ARPACK needs some tens of them: a Floquet multiplier at d = 220 in ~0.3 s instead of ~2 s for the
-formed monodromy (``floquet.monodromy``, which serves below L).
+ARPACK needs some tens of them: a Floquet multiplier at d = 221 in 1.1–1.3 s against 8–9 s for the
+per-period operator or the formed monodromy (``floquet.monodromy``, which serves below L), side by
+side on the loaded 2-core machine.
 """
 
 from __future__ import annotations
