@@ -223,7 +223,7 @@ def margin_section(out_dir: Path, res: dict, omegas=OMEGAS, gammas=GAMMAS, horiz
            "sinusoid's orbit, with ρ (the running max of ‖r‖∞) held. Every number states its dt. ρ is each "
            "undelayed run's own (its transient sets it, and that differs with dt at small Γ).", "",
            "The search: delays on a 1 ms grid up to 500 ms, a run bounded when it ends without leaving the "
-           "divergence bound; 500 ms means bounded at every delay tried.", "",
+           "divergence bound; ≥ 500 means bounded at every delay tried.", "",
            ]
     if "linear" in res:
         out += ["### Static hold (step target, α = 1)", "", *static_table(res, omegas, gammas, horizons)]
