@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from app.config import Scenario
-from app.errors import UsageError
+from app.errors import AppError, UsageError
 from robots import RigidBodyDynamics
 
 from .continuous import continuous_loop
@@ -25,7 +25,7 @@ from .floquet import floquet_margin
 from .jacobian import period_map
 from .linear import LoopMargin, continuous_margin, equilibrium, sampled_margin
 from .orbit import orbit_maps, settle_orbit
-from .settle import settle
+from .settle import NotSettled, StaticHold, settle, settle_many
 
 METHODS = ("auto", "linear", "floquet")
 SETTLE_TOL = 1e-3  # the run settles this far (scaled change per period), Newton's method does the rest
@@ -54,7 +54,7 @@ class MarginResult:
         return {"scenario": self.scenario, "method": self.method, "margin": fin(self.margin),
                 "continuous_margin": fin(self.continuous_margin), "crossover_frequency": fin(self.crossover_frequency),
                 "rho": fin(self.rho), "mode": self.mode,
-                "margin_by_rho": [[float(r), fin(m)] for r, m in self.margin_by_rho], "wall_time": self.wall_time}
+                "margin_by_rho": [[fin(r), fin(m)] for r, m in self.margin_by_rho], "wall_time": self.wall_time}
 
 
 def pick_method(scenario: Scenario, method: str) -> str:
@@ -75,6 +75,11 @@ def rho_values(rho: float | None, rho_range: tuple | None) -> list[float] | None
     return [float(x) for x in np.linspace(a, b, int(n))]
 
 
+def _same(a: float, b: float) -> bool:
+    """ρ values equal, NaN (no ρ: the reference system) equal to NaN."""
+    return a == b or (a != a and b != b)
+
+
 def _mode(lm: LoopMargin, joints) -> str:
     if lm.crossing is None:
         return lm.checked
@@ -82,26 +87,28 @@ def _mode(lm: LoopMargin, joints) -> str:
 
 
 def linear_result(scenario: Scenario, rho: float | None = None, rho_range=None, robot=None,
-                  continuous: bool = True) -> MarginResult:
+                  continuous: bool = True, hold: StaticHold | None = None) -> MarginResult:
+    """The linear margin at the scenario's hold (``hold``: settled already, e.g. by ``settle_many``)."""
     t0 = time.perf_counter()
     check_supported(scenario.controller.type)
-    hold = settle(scenario, robot, tol=SETTLE_TOL)
+    hold = settle(scenario, robot, tol=SETTLE_TOL) if hold is None else hold
     sim = hold.sim
     z, w, pm, engine, residual = equilibrium(sim)
     joints = sim.robot.joint_names
     notes = [f"equilibrium at t = {hold.t:.3g} s of the undelayed run, refined by Newton (residual {residual:.1g})",
-             f"ρ = {hold.rho:.4g} held (the run's running max of ‖r‖∞)"]
+             f"ρ = {hold.rho:.4g} held (the run's running max of ‖r‖∞)" if hold.rho == hold.rho
+             else f"no ρ ({scenario.controller.type} has no adaptation)"]
     if hold.projection_active:
         notes.append("the projection is ACTIVE at the equilibrium: the linearization holds its scale factors")
     rhos = rho_values(rho, rho_range)
     main_rho = hold.rho if rho is None else float(rho)
-    if main_rho != hold.rho:
+    if not _same(main_rho, hold.rho):
         pm = period_map(engine, z, w, main_rho)
     lm = sampled_margin(pm)
     notes.append(lm.checked)
     by_rho = [(main_rho, lm.margin)]
     if rhos:
-        by_rho = [(r, lm.margin if r == main_rho else sampled_margin(period_map(engine, z, w, r), ()).margin)
+        by_rho = [(r, lm.margin if _same(r, main_rho) else sampled_margin(period_map(engine, z, w, r), ()).margin)
                   for r in rhos]
     cont = None
     if continuous and scenario.controller.type in ("l1", "mrac", "reference-system"):
@@ -127,16 +134,16 @@ def floquet_result(scenario: Scenario, rho: float | None = None, rho_range=None,
         notes.append("the projection is ACTIVE on the orbit: the linearization holds its scale factors")
     main_rho = orbit.rho if rho is None else float(rho)
     rhos = rho_values(rho, rho_range) or [main_rho]
-    if main_rho not in rhos:
+    if not any(_same(main_rho, r) for r in rhos):
         rhos = [main_rho] + rhos
     by_rho, main, guess = [], None, 0.2
     for r in rhos:
-        orb = orbit if r == orbit.rho else settle_orbit(scenario, rho=r, robot=robot)
+        orb = orbit if _same(r, orbit.rho) else settle_orbit(scenario, rho=r, robot=robot)
         fm = floquet_margin(orbit_maps(scenario, orb, robot), guess_s=guess)
         if math.isfinite(fm.margin) and fm.margin > 0:
             guess = fm.margin
         by_rho.append((r, fm.margin))
-        if r == main_rho:
+        if _same(r, main_rho):
             main = fm
     notes.append(f"largest multiplier just past the margin {main.multiplier:.4g} (|μ| = {abs(main.multiplier):.4f}), "
                  f"{main.evaluations} monodromies")
@@ -160,3 +167,22 @@ def compute_margin(scenario: Scenario, method: str = "auto", rho: float | None =
     if chosen == "linear":
         return linear_result(scenario, rho, rho_range, robot)
     return floquet_result(scenario, rho, rho_range, robot)
+
+
+def linear_results(scenarios: list[Scenario], robot=None) -> list[MarginResult | AppError]:
+    """The linear margins of many static holds sharing robot, dt and controller type (a map's cells):
+    their settling runs in one batch (``settle_many``), then each linearization; a cell's error in its place.
+    A cell's ``wall_time`` is its linearization's (the shared settling is not in it)."""
+    for sc in scenarios:
+        check_supported(sc.controller.type)
+    holds = settle_many(scenarios, robot, tol=SETTLE_TOL)
+    out: list = []
+    for sc, hold in zip(scenarios, holds):
+        if isinstance(hold, NotSettled):
+            out.append(hold)
+            continue
+        try:
+            out.append(linear_result(sc, robot=robot, hold=hold))
+        except AppError as exc:
+            out.append(exc)
+    return out
