@@ -13,20 +13,10 @@ with B = 1.
 The dynamics of one period are ``BatchABA`` (robots/batch_aba.py): the runs are partitioned into
 classes of identical (armature, gravity), each solved by a ``pin.aba`` loop or one
 ``pin.abaInParallel`` call. ``method="auto"`` uses abaInParallel for classes of at least
-``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``plant_bench.measure`` on the 2-core development machine
-(µs per run per 1 ms period of 2 sub-steps, servo on, num_threads = 1, best of 5, machine shared):
-
-    B                     1      2      3      4      16     64     256
-    paper-arm  loop       16.8   11.9   9.6    7.4    4.2    3.4    3.2
-               parallel   19.6   11.0   7.4    5.8    2.6    1.7    1.5
-    panda      loop       17.7   12.9   10.7   9.0    6.6    6.0    5.7
-               parallel   19.5   12.0   9.4    7.5    4.4    3.7    3.5
-
-abaInParallel wins from B = 2 on (the loop pays Python's per-call overhead, ≈ 1 µs per ABA); at
-B = 1 the plain ``pin.aba`` wins and is what ``Plant`` needs anyway. The B = 1 figures include the
-per-period numpy work that larger batches share. With ``method="parallel"`` (and ``"auto"`` for
-B ≥ 2) results match single runs to rounding only (WORLD convention, see robots/batch_aba.py);
-``method="loop"`` is bit-for-bit ``Plant`` for every run.
+``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``plant_bench.measure`` (its module doc has the
+table: abaInParallel wins from B = 2 on; at B = 1 the plain ``pin.aba``, which ``Plant`` needs). With
+``method="parallel"`` (and ``"auto"`` for B ≥ 2) results match single runs to rounding only (WORLD
+convention, see robots/batch_aba.py); ``method="loop"`` is bit-for-bit ``Plant`` for every run.
 
 Runs can be frozen (``freeze``) or left out of one step (``step(..., active=mask)``): they are
 neither advanced nor passed to ABA, so a diverged run's NaNs never enter another run's arithmetic
@@ -35,29 +25,12 @@ neither advanced nor passed to ABA, so a diverged run's NaNs never enter another
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from .batch_aba import METHODS, BatchABA
+from .batch_plant_error import BatchPlantError, shape_of  # noqa: F401 - BatchPlantError is part of this module's API
 from .errors import RobotError
 from .model import Robot
-
-
-class BatchPlantError(RobotError):
-    """A BatchPlant argument of the wrong shape, type or value; carries ``what``, ``expected``, ``got``."""
-
-    def __init__(self, what: str, expected: str, got):
-        self.what = what
-        self.expected = expected
-        self.got = got
-        text = repr(got)
-        if len(text) > 80:
-            text = text[:77] + "..."
-        super().__init__(f"batch plant {what}: expected {expected}, got {text}")
-
-
-def _shape_of(x) -> str:
-    return f"shape {np.shape(x)}"
 
 
 class BatchPlant:
@@ -102,7 +75,6 @@ class BatchPlant:
     def method(self) -> str:
         return self._aba.method
 
-    # -- argument checks -----------------------------------------------------------------------
     def _rows(self, x, what: str, batch: int | None = None) -> np.ndarray:
         """x as a (B, nv) float array in public order: (B, nv) as given, or one (nv,) row for all runs."""
         nv = self.robot.nv
@@ -112,7 +84,7 @@ class BatchPlant:
             raise BatchPlantError(what, f"a ({'B' if batch is None else batch}, {nv}) array of numbers", x) from None
         if batch is None:
             if arr.ndim != 2 or arr.shape[1] != nv or arr.shape[0] < 1:
-                raise BatchPlantError(what, f"a (B, {nv}) array with B >= 1", _shape_of(arr))
+                raise BatchPlantError(what, f"a (B, {nv}) array with B >= 1", shape_of(arr))
             return arr
         if arr.shape == (batch, nv):
             return arr
@@ -125,7 +97,7 @@ class BatchPlant:
         if arr.shape == ():
             return np.full((batch, nv), float(arr))
         if arr.shape != (batch, nv):
-            raise BatchPlantError(what, f"shape ({batch}, {nv}) or ({nv},)", _shape_of(arr))
+            raise BatchPlantError(what, f"shape ({batch}, {nv}) or ({nv},)", shape_of(arr))
         return arr
 
     def _to_pin_rows(self, x, what: str) -> np.ndarray:
@@ -146,7 +118,7 @@ class BatchPlant:
         arr = np.asarray(runs)
         if arr.dtype == bool:
             if arr.shape != (B,):
-                raise BatchPlantError(what, f"a ({B},) bool mask or run indices", _shape_of(arr))
+                raise BatchPlantError(what, f"a ({B},) bool mask or run indices", shape_of(arr))
             return arr.copy()
         if arr.dtype.kind not in "iu" or arr.ndim > 1 or np.any(arr < -B) or np.any(arr >= B):
             raise BatchPlantError(what, f"a ({B},) bool mask or run indices in [0, {B})", runs)
@@ -154,7 +126,6 @@ class BatchPlant:
         mask[arr] = True
         return mask
 
-    # -- state ---------------------------------------------------------------------------------
     def reset(self, q0, v0=None, t: float = 0.0) -> None:
         """New states for every run (public order, (B, nv) or one (nv,) row); unfreezes every run."""
         B = self.batch_size
@@ -214,7 +185,6 @@ class BatchPlant:
         """(B,) bool: the run's q and v are all finite."""
         return np.isfinite(self._q).all(axis=1) & np.isfinite(self._v).all(axis=1)
 
-    # -- inputs --------------------------------------------------------------------------------
     def set_servo(self, stiffness=0.0, damping=0.0) -> None:
         """Continuous joint servo τ = … − K q − D q̇: one number, (nv,) or (B, nv), public order."""
         K = self._to_pin_rows(stiffness, "servo stiffness")
@@ -226,8 +196,7 @@ class BatchPlant:
         self._has_K = bool(np.any(K))
         self._has_D = bool(np.any(self._D))
         self._K0, self._D0 = self._K[0], self._D[0]  # the single run's rows (views)
-        self._armature_h = None  # h of the cached per-run armature
-        self._armature = None
+        self._armature_h = self._armature = None  # the cached per-run armature and its h
         self._classes = None  # partition of all runs for (armature, gravity)
 
     def set_base_acceleration(self, a_world_base) -> None:
@@ -236,7 +205,7 @@ class BatchPlant:
         a = np.array(a_world_base, dtype=float)
         if a.shape not in ((3,), (B, 3)) or not np.isfinite(a).all():
             raise BatchPlantError("base acceleration", f"finite numbers [m/s²] of shape (3,) or ({B}, 3)",
-                                  _shape_of(a) if a.shape not in ((3,), (B, 3)) else a_world_base)
+                                  shape_of(a) if a.shape not in ((3,), (B, 3)) else a_world_base)
         g = np.empty((B, 3))
         g[:] = self._gravity0 - a
         self._gravity = g
@@ -248,7 +217,6 @@ class BatchPlant:
         self._tau_ext_public = tau.copy()  # public order: added to the feed-forward before it is reordered
         self._has_ext = True  # adding zeros changes no bit; testing for them costs more than the addition
 
-    # -- dynamics ------------------------------------------------------------------------------
     def _schedule(self, dt: float, substeps: int, rows) -> tuple:
         """What a step of (dt, substeps) over ``rows`` needs that changes only with them, the servo
         or the base motion: h (a 0-d array: an array operand costs numpy less than a Python float,
