@@ -22,6 +22,8 @@ import dataclasses
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from app.errors import AppError
+
 from .orbit import OrbitMaps
 
 BLOCK = 32  # periods per block: smaller blocks cost Python overhead, larger ones (N + L m)² flops each
@@ -67,7 +69,7 @@ def operator(lifted: Lifted, d: int) -> LinearOperator:
     """The monodromy at a delay of d ≥ the block length, on (x, s_{−1}, …, s_{−d}) (``floquet``'s order)."""
     N, m, P = lifted.N, lifted.m, lifted.P
     if d < lifted.block:
-        raise ValueError(f"lifted monodromy: expected a delay of at least {lifted.block} periods, got {d}")
+        raise AppError(f"lifted monodromy: expected a delay of at least {lifted.block} periods, got {d}")
     size = N + d * m
     blocks = tuple(zip(lifted.starts, lifted.lengths, lifted.T))
 
