@@ -40,15 +40,9 @@ def _summary(stdout: str) -> tuple[dict, Path]:
     return {k: v for k, v in summary.items() if k not in CLOCK_KEYS}, npz_path
 
 
-def run_case(args: list[str], out_dir: Path) -> tuple[dict, Path]:
-    """Run ``l1arm run ARGS --json --out OUT_DIR`` in a fresh interpreter; its metrics and NPZ path."""
-    proc = subprocess.run(_command(args, out_dir), capture_output=True, text=True, check=True)
-    return _summary(proc.stdout)
-
-
 def run_case_in(args: list[str], out_dirs: list[Path]) -> list[tuple[dict, Path]]:
-    """``run_case`` into each of ``out_dirs``, the interpreters started together (each its own process, so
-    a free core shortens the wait; the runs share nothing but the machine)."""
+    """``l1arm run ARGS --json --out DIR`` into each of ``out_dirs`` (metrics and NPZ path each), the
+    interpreters started together (a free core shortens the wait; the runs share nothing but the machine)."""
     procs = [subprocess.Popen(_command(args, d), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for d in out_dirs]
     try:
@@ -62,6 +56,11 @@ def run_case_in(args: list[str], out_dirs: list[Path]) -> list[tuple[dict, Path]
         if p.returncode != 0:
             raise subprocess.CalledProcessError(p.returncode, p.args, stderr=err)
     return [_summary(out) for out, _ in outs]
+
+
+def run_case(args: list[str], out_dir: Path) -> tuple[dict, Path]:
+    """Run ``l1arm run ARGS --json --out OUT_DIR`` in a fresh interpreter; its metrics and NPZ path."""
+    return run_case_in(args, [out_dir])[0]
 
 
 def decimated(arrays) -> dict[str, np.ndarray]:

@@ -61,11 +61,6 @@ class LoadScaledDeadline:
         self.spent_s += step * max(self._floor, min(1.0, self._share()))
         return self.spent_s >= self.budget_s
 
-    def remaining_wall_s(self, share: float | None = None) -> float:
-        """Wall seconds until the budget is spent at ``share`` (the machine's now by default)."""
-        s = max(self._floor, min(1.0, self._share() if share is None else share))
-        return max(0.0, (self.budget_s - self.spent_s) / s)
-
 
 def wait_until(predicate: Callable[[], bool], timeout: float = 10.0, interval: float = 0.05) -> bool:
     """Poll ``predicate`` every ``interval`` s until it holds (True) or ``timeout`` s of expected CPU pass (its last value)."""
