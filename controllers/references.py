@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._reference_kernel import sinusoid
 from .errors import InvalidParameter
 
 
@@ -48,6 +49,5 @@ class BatchSinusoidReference:
         self.offset[k] = offset
 
     def __call__(self, t: float):
-        arg = self._omega_n * t + self.phase
-        s = np.sin(arg)
-        return self.offset + self.amplitude * s, self._a_w * np.cos(arg), self._a_w2 * s
+        """(qd, q̇d, q̈d) at t [s], each a new (B, n) array (csrc/reference_kernel.c)."""
+        return sinusoid(self._omega_n, self.phase, self.offset, self.amplitude, self._a_w, self._a_w2, float(t))

@@ -96,13 +96,13 @@ class BatchABA:
         return self.method == "parallel" or (self.method == "auto" and n >= PARALLEL_MIN_RUNS)
 
     def solver(self, classes, n: int):
-        """(solve(q, v, τ) -> q̈, single) for n rows in ``classes``; when ``single``, one run in one class
-        goes to the plain ``pin.aba`` and solve takes and returns (nv,) vectors instead of (1, nv) rows."""
+        """(solve, prefix, single) for n rows in ``classes``: ``solve(*prefix, q, v, τ) -> q̈``. When
+        ``single``, one run in one class goes to the plain ``pin.aba(model, data, q, v, τ)`` with (nv,)
+        vectors; else ``aba(classes, q, v, τ)`` with (n, nv) rows."""
         if n == 1 and len(classes) == 1 and not self.uses_parallel(1):
             s = classes[0][1]
-            model, data = s.model, s.data
-            return (lambda q, v, tau: pin.aba(model, data, q, v, tau)), True
-        return (lambda q, v, tau: self.aba(classes, q, v, tau)), False
+            return pin.aba, (s.model, s.data), True
+        return self.aba, (classes,), False
 
     def aba(self, classes, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """(n, nv) accelerations [rad/s²] for (n, nv) C-ordered rows q, v, τ and ``partition``'s classes."""

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _plant_kernel
 from .batch_aba import METHODS, BatchABA
 from .batch_plant_error import BatchPlantError, shape_of  # noqa: F401 - BatchPlantError is part of this module's API
 from .errors import RobotError
@@ -66,6 +67,13 @@ class BatchPlant:
         self._reorder = not np.array_equal(robot.pin_index, np.arange(nv))  # Pinocchio's order differs
         self.set_servo(0.0, 0.0)
         self.reset(q, v0)
+
+    def __getstate__(self) -> dict:
+        """A copy (``copy.deepcopy``: a fork, a snapshot) leaves the ABA plan out (it holds ``pin.aba``,
+        which cannot be copied); the copy builds its own at its first step."""
+        state = self.__dict__.copy()
+        state["_plan"] = state["_classes"] = state["_plan_key"] = None
+        return state
 
     @property
     def num_threads(self) -> int:
@@ -219,80 +227,70 @@ class BatchPlant:
 
     def _schedule(self, dt: float, substeps: int, rows) -> tuple:
         """What a step of (dt, substeps) over ``rows`` needs that changes only with them, the servo
-        or the base motion: h (a 0-d array: an array operand costs numpy less than a Python float,
-        same bits), the ramp's (k + ½) per sub-step, the ABA solver (kept across steps)."""
+        or the base motion: h and the ABA solver ``(solve, prefix, single)`` (kept across steps)."""
         h = dt / substeps
         if self._armature_h != h:
             self._armature, self._armature_h, self._classes = self._armature0 + h * self._D, h, None  # (B, nv)
         if rows is not None:
             classes = self._aba.partition(self._armature[rows], self._gravity[rows])
-            return (np.array(h), (np.arange(substeps) + 0.5)[:, None, None], *self._aba.solver(classes, len(rows)))
+            return (h, *self._aba.solver(classes, len(rows)))
         if self._classes is None or self._plan_key != (dt, substeps):  # kept until the servo, h or a base acceleration changes
             self._classes = self._aba.partition(self._armature, self._gravity)
-            self._plan = (np.array(h), (np.arange(substeps) + 0.5)[:, None, None],
-                          *self._aba.solver(self._classes, self.batch_size))
+            self._plan = (h, *self._aba.solver(self._classes, self.batch_size))
             self._plan_key = (dt, substeps)
         return self._plan
 
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
         """Advance the runs that are ``active`` (default: all) and not frozen by dt [s] in ``substeps``
-        equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc)."""
+        equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc). The sub-steps
+        around the dynamics are one call of the compiled ``robots._plant_kernel.period`` (csrc/plant_kernel.c)."""
         if substeps.__class__ is not int and not (isinstance(substeps, np.integer) and not isinstance(substeps, bool)):
             substeps = None
         if substeps is None or substeps < 1 or not dt > 0.0:
             raise RobotError(f"plant step: expected dt > 0 and substeps >= 1, got dt={dt!r}, substeps={substeps!r}")
+        substeps = int(substeps)
         if active is None and not self._any_frozen:
             rows = None
             if self._classes is not None and self._plan_key == (dt, substeps):
-                h, ramp, solve, single = self._plan  # the common case: nothing changed since the last step
+                h, solve, prefix, single = self._plan  # the common case: nothing changed since the last step
             else:
-                h, ramp, solve, single = self._schedule(dt, substeps, None)
+                h, solve, prefix, single = self._schedule(dt, substeps, None)
         else:
             run = ~self._frozen if active is None else self._mask(active, "active runs") & ~self._frozen
             if not run.any():
                 return
             rows = None if run.all() else np.flatnonzero(run)
-            h, ramp, solve, single = self._schedule(dt, substeps, rows)
-        # the feed-forward at each sub-step's midpoint, ff + (k + ½) h rate, all at once in public
-        # order, then reordered once: (S, B, nv) Pinocchio order (a new array either way)
+            h, solve, prefix, single = self._schedule(dt, substeps, rows)
         shape = self._shape
         ff = tau_ff if tau_ff.__class__ is np.ndarray and tau_ff.shape == shape and tau_ff.dtype == np.float64 \
             else self._rows(tau_ff, "tau_ff", self.batch_size)
-        if self._has_ext:
-            ff = ff + self._tau_ext_public
-        if tau_ff_rate is None:
-            taus = np.broadcast_to(ff, (substeps, *shape))
-        else:
-            rate = tau_ff_rate if tau_ff_rate.__class__ is np.ndarray and tau_ff_rate.shape == shape and \
-                tau_ff_rate.dtype == np.float64 else self._rows(tau_ff_rate, "tau_ff_rate", self.batch_size)
-            taus = ff + ramp * (rate * h)
-        if self._reorder:
-            taus = self.robot.to_pin(taus)
-        q, v = self._q, self._v
-        if rows is not None:
-            q, v, K, D, taus = q[rows], v[rows], self._K[rows], self._D[rows], taus[:, rows]
-            if single:  # one run left: its own (nv,) rows, servo included
-                q, v, K, D, taus = q[0], v[0], K[0], D[0], taus[:, 0]
-        elif single:  # one run by the plain pin.aba call: its (nv,) rows, exactly as Plant always stepped
-            q, v, K, D, taus = q[0], v[0], self._K0, self._D0, taus[:, 0]
-        else:
-            K, D = self._K, self._D
-        has_K, has_D = self._has_K, self._has_D
-        for tau in taus:
-            if has_K:
-                tau = tau - K * q
-            if has_D:
-                tau = tau - D * v
-            a = solve(q, v, tau)
-            v = v + h * a
-            q = q + h * v
-        if single:
-            q, v, a = q[None], v[None], a[None]
-        if rows is None:  # new arrays: the plant never writes to a state it has handed out (``state``)
-            self._q, self._v, self._a = q, v, a
+        rate = tau_ff_rate
+        if rate is not None and not (rate.__class__ is np.ndarray and rate.shape == shape and rate.dtype == np.float64):
+            rate = self._rows(tau_ff_rate, "tau_ff_rate", self.batch_size)
+        ext = self._tau_ext_public if self._has_ext else None
+        K = self._K if self._has_K else None
+        D = self._D if self._has_D else None
+        inverse = self.robot.inverse_index if self._reorder else None
+        if rows is None:
+            # new arrays: the plant never writes to a state it has handed out (``state``)
+            try:
+                out = _plant_kernel.period(solve, prefix, self._q, self._v, ff, rate, ext, K, D, h, substeps, inverse,
+                                           single)
+            except ValueError:  # a torque that is not C-contiguous (a view): made so, then read
+                out = _plant_kernel.period(solve, prefix, self._q, self._v, _c(ff), _c(rate), ext, K, D, h, substeps,
+                                           inverse, single)
+            self._q, self._v, self._a = out
             self._elapsed += dt
-        else:
-            self._q, self._v, self._a = self._q.copy(), self._v.copy(), self._a.copy()
-            self._q[rows], self._v[rows], self._a[rows] = q, v, a
-            self._t += self._elapsed  # bring every run's time up to date, then advance these
-            self._elapsed, self._t[rows] = 0.0, self._t[rows] + dt
+            return
+        pick = lambda x: None if x is None else np.ascontiguousarray(x[rows])  # noqa: E731
+        q, v, a = _plant_kernel.period(solve, prefix, pick(self._q), pick(self._v), pick(ff), pick(rate), pick(ext),
+                                       pick(K), pick(D), h, substeps, inverse, single)
+        self._q, self._v, self._a = self._q.copy(), self._v.copy(), self._a.copy()
+        self._q[rows], self._v[rows], self._a[rows] = q, v, a
+        self._t += self._elapsed  # bring every run's time up to date, then advance these
+        self._elapsed, self._t[rows] = 0.0, self._t[rows] + dt
+
+
+def _c(x):
+    """x as a C-contiguous array (itself when it is one), or None (what the kernel reads)."""
+    return None if x is None else np.ascontiguousarray(x)

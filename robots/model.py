@@ -91,7 +91,9 @@ class Robot:
         if sorted(idx.tolist()) != list(range(nv)):
             raise RobotError(f"robot {self.name!r}: joint order is not a permutation of {nv} joints")
         object.__setattr__(self, "pin_index", idx)
-        object.__setattr__(self, "_inverse", np.argsort(idx))
+        inverse = np.ascontiguousarray(np.argsort(idx), dtype=np.int64)
+        inverse.setflags(write=False)
+        object.__setattr__(self, "_inverse", inverse)
         object.__setattr__(self, "_identity", bool(np.all(idx == np.arange(nv))))
         home = self.check_vector(self.home, "home")
         home.setflags(write=False)
@@ -112,6 +114,11 @@ class Robot:
     # The one place that converts between the public and Pinocchio joint orders. The joint axis is
     # the last one, so a (nv,) vector and a (B, nv) batch of them convert alike (always a copy).
     # (``take`` is the same copy as ``[..., index]`` at a third of its cost on small arrays.)
+    @property
+    def inverse_index(self) -> np.ndarray:
+        """(nv,) int64, read-only: the public index of each Pinocchio joint (``to_pin`` takes it)."""
+        return self._inverse
+
     def to_pin(self, x_public: np.ndarray) -> np.ndarray:
         return np.array(x_public, dtype=float) if self._identity else np.asarray(x_public, dtype=float).take(self._inverse, axis=-1)
 

@@ -6,7 +6,7 @@ import math
 
 from app.commands.bench_breakdown import format_breakdown, sinusoid_breakdown
 
-PARTS = ("state_read", "reference", "divergence_check", "engine_arithmetic", "controller_step", "plant_period",
+PARTS = ("state_read", "reference", "errors_and_divergence", "feedforward", "controller_step", "plant_period",
          "of_which_pin_aba", "eta_hat", "record_write", "whole_period", "glue")
 
 

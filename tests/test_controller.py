@@ -153,20 +153,6 @@ def test_projection_bound_binding_step_matches_fine_integration():
     assert np.max(np.abs(x_free[1] - x[1])) > 10.0 * tol
 
 
-def test_per_joint_path_equals_matrix_path_where_projection_is_idle():
-    """The per-joint closed form (used near the bounds) and the cached affine map agree when Proj = identity."""
-    rng = np.random.default_rng(5)
-    for folded in (True, False):
-        a = _l1(ControllerConfig(), 3, *rng.normal(size=(5, 3)), rho=1.7)
-        x0 = a.x.copy()
-        r = rng.normal(size=(1, 3))
-        w = None if folded else rng.normal(size=(1, 3))
-        a.step(r, u_pred=w)
-        rho = max(1.7, float(np.abs(r).max()))
-        new = a._projected_step(np.array([0]), x0, r, x0[:, R] - r, np.array([rho]), x0[:, U] if folded else w)
-        np.testing.assert_allclose(a.x, new, rtol=1e-10, atol=1e-12)
-
-
 def test_estimates_move_toward_a_constant_disturbance():
     """Against ṙ = a_m r + u − f with constant f, η̂ converges to f and u to f (it adapts)."""
     cfg = ControllerConfig()

@@ -2,8 +2,9 @@
 
 Each part of ``BatchSimulation.step`` and of the recorder is timed alone on the state of a live run
 (warmed up for 0.5 s), in the thread's CPU time, the best of ``repeats`` means over ``calls`` calls:
-the plant's state read, the reference, the divergence check, the engine's own arithmetic (e, r,
-u_T and the ramped feed-forward), the L1 step, the plant period (2 sub-steps) with its two
+the plant's state read, the reference, the engine's own arithmetic (the period kernel's
+``errors``: r and the divergence check's fast path; its ``feedforward``: u_T and the ramped
+feed-forward), the L1 step, the plant period (2 sub-steps) with its two
 ``pin.aba`` calls apart, η̂, the recorder's write; ``whole_period`` is one ``step`` plus the write,
 and ``glue`` what the whole costs beyond its parts (the calls between them, the period's dict).
 The controller and the plant are stepped as copies, so the run itself is left where it was.
@@ -19,6 +20,7 @@ import numpy as np
 
 from app.config import load_scenario
 from app.sim import TRAJECTORY_FIELDS, BatchSimulation
+from app.sim import _period_kernel
 from app.sim.batch_run import tracking_source
 from app.sim.build import load_scenario_robot
 
@@ -48,17 +50,14 @@ def sinusoid_breakdown(calls: int = 2000, repeats: int = 5) -> dict[str, float]:
     q, v = plant.state()
     qd, qd_dot, qd_ddot = sim.source.reference(sim.t, q, v)
     lam, g, neg_g = sim._lam2, sim._g2, sim._neg_g2
-    e = q - qd
-    r = (v - qd_dot) + lam * e
+    r, _ = _period_kernel.errors(q, v, v, qd, qd_dot, lam, sim._bound_min)
     u, u_rate = ctrl.x[:, 3].copy(), ctrl.x[:, 4].copy()
 
-    def arithmetic(_):
-        e = q - qd
-        r = (v - qd_dot) + lam * e
-        return u + g * r, u + neg_g * (qd_dot + lam * qd), u_rate + neg_g * (qd_ddot + lam * qd_dot)
+    def feedforward(_):
+        return _period_kernel.feedforward(u, u, u_rate, r, g, neg_g, lam, qd, qd_dot, qd_ddot, None)
 
-    _, ff, ff_rate = arithmetic(None)
-    solver = plant._plan[2]
+    _, ff, ff_rate = feedforward(None)
+    solve, prefix, _ = plant._plan[1:]
     q_pin, v_pin, tau_pin = plant.q_pin[0], robot.to_pin(v)[0], robot.to_pin(ff)[0]
     block = np.empty((len(TRAJECTORY_FIELDS), robot.nv))
 
@@ -73,12 +72,13 @@ def sinusoid_breakdown(calls: int = 2000, repeats: int = 5) -> dict[str, float]:
     parts = {
         "state_read": _best_us(lambda _: plant.state(), calls, repeats),
         "reference": _best_us(lambda _: sim.source.reference(sim.t, q, v), calls, repeats),
-        "divergence_check": _best_us(lambda _: sim._check_divergence(e, v), calls, repeats),
-        "engine_arithmetic": _best_us(arithmetic, calls, repeats),
+        "errors_and_divergence": _best_us(lambda _: _period_kernel.errors(q, v, v, qd, qd_dot, lam, sim._bound_min),
+                                          calls, repeats),
+        "feedforward": _best_us(feedforward, calls, repeats),
         "controller_step": _best_us(lambda c: c.step(r), calls, repeats, lambda: copy.deepcopy(ctrl)),
         "plant_period": _best_us(lambda p: p.step(dt, ff, ff_rate, sim.substeps), calls, repeats,
                                  lambda: copy.deepcopy(plant)),
-        "of_which_pin_aba": sim.substeps * _best_us(lambda _: solver(q_pin, v_pin, tau_pin), calls, repeats),
+        "of_which_pin_aba": sim.substeps * _best_us(lambda _: solve(*prefix, q_pin, v_pin, tau_pin), calls, repeats),
         "eta_hat": _best_us(lambda _: ctrl.eta_hat(), calls, repeats),
         "record_write": _best_us(record, calls, repeats),
     }

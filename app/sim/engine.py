@@ -25,11 +25,16 @@ from app.errors import AppError, quoted
 from controllers import BatchController, JointState, make_batch_controller
 from robots import BatchPlant, RigidBodyDynamics, Robot, RobotError
 
+from . import _period_kernel
 from .batch_parts import BatchBaseMotion, BatchDelayLine, BatchNoise
 from .build import initial_q, resolve_joint_spec, robot_key
 from .divergence import DivergenceMonitor
 
-_max, _sum = np.maximum.reduce, np.add.reduce  # ndarray.max and .sum without their Python wrappers
+
+
+def _rows(shape: tuple, *arrays) -> list[np.ndarray]:
+    """Each array as a C-contiguous float (B, n) array (what the period kernel reads), broadcast if it is one row."""
+    return [np.ascontiguousarray(np.broadcast_to(a, shape), dtype=float) for a in arrays]
 
 
 def batch_key(scenario: Scenario) -> tuple:
@@ -163,11 +168,9 @@ class BatchSimulation:
     def _check_divergence(self, e: np.ndarray, v: np.ndarray) -> None:
         """Freeze the active runs whose state diverged at the start of this period: a non-finite
         state, or |q − qd|∞ past the bound (widened for a while by a live reference jump:
-        ``DivergenceMonitor``; without one the rule is exactly the scenario's bound)."""
+        ``DivergenceMonitor``; without one the rule is exactly the scenario's bound). Called when
+        the period kernel's fast check (every run within the smallest bound, v finite) fails."""
         abs_e = np.abs(e)
-        v_sum = _sum(v, axis=None)
-        if _max(abs_e, axis=None) <= self._bound_min and v_sum - v_sum == 0.0:  # every run within, v finite
-            return
         err, v_sum = abs_e.max(axis=1), v.sum(axis=1)
         ok = (err + 0.0 * v_sum) <= self.bound  # a non-finite v makes the sum NaN, which fails
         if ok.all():
@@ -197,39 +200,47 @@ class BatchSimulation:
         v_meas = v + noise if noisy else v
         qd, qd_dot, qd_ddot = source.reference(t, q, v_meas)
         lam, g = self._lam2, self._g2  # g: the servo gain (A_m unless the controller says otherwise)
-        e = q - qd
-        self._check_divergence(e, v)
+        # r = (v_meas − q̇d) + Λ (q − qd), and whether every run is within the smallest bound with v finite
+        try:
+            r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
+        except ValueError:  # a source's reference of another shape or layout (e.g. one (n,) row): (B, n) rows
+            q, v_meas, v, qd, qd_dot, qd_ddot = _rows((self.B, n), q, v_meas, v, qd, qd_dot, qd_ddot)
+            r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
+        if not inside:
+            self._check_divergence(q - qd, v)
         everyone = self.n_active == self.B
         if not everyone and self.n_active == 0:
             return None
         active = None if everyone else self.active
-        r = (v_meas - qd_dot) + lam * e
         for k in source.take_reinit():  # a switch to static positioning restarts the predictor at r
             controller.reinit_predictor(k, r[k])
-        f_true = self._f_true((v - qd_dot) + lam * e, qd_ddot, qd_dot, v) if controller.needs_true_f else None
+        f_true = self._f_true((v - qd_dot) + lam * (q - qd), qd_ddot, qd_dot, v) if controller.needs_true_f else None
         u_pred = None
         if self._any_fed:  # the u the plant receives this period, for the runs whose predictor sees it
             u_pred = np.where(self._fed[:, None], self.delay.peek()[:, :n], controller.u_now())
         joint = JointState(q, v_meas, qd, qd_dot, qd_ddot) if controller.needs_model else None
         u, u_rate = controller.step(r, u_pred=u_pred, f_true=f_true, active=active, joint=joint)
-        u_total = u + g * r
         tau_ext = source.external_torque()
         if tau_ext is not None:
             plant.set_external_torque(tau_ext)
         if self.base.any_enabled:
             plant.set_base_acceleration(self.base.acceleration(t + 0.5 * dt))
         if self._push:
-            total = self.total_through_delay
-            sent = np.concatenate((np.where(total[:, None], u_total, u), np.where(total[:, None], 0.0, u_rate)), axis=1)
+            total = self.total_through_delay[:, None]
+            sent = np.concatenate((np.where(total, u + g * r, u), np.where(total, 0.0, u_rate)), axis=1)
             out = self.delay.push(sent)
-            u_applied, rate_applied = out[:, :n], out[:, n:]
+            u_applied, rate_applied = np.ascontiguousarray(out[:, :n]), np.ascontiguousarray(out[:, n:])
         else:
             u_applied, rate_applied = u, u_rate
-        # u_T = u + g (v + n − q̇d + Λ (q − qd)): feed-forward, ramped reference part, servo;
-        # g ((−a) − b) is (−g) (a + b) exactly (negation is exact), one operation fewer
-        neg_g = self._neg_g2
-        ff = u_applied + (g * ((noise - qd_dot) - lam * qd) if noisy else neg_g * (qd_dot + lam * qd))
-        ff_rate = rate_applied + neg_g * (qd_ddot + lam * qd_dot)
+        # u_T = u + g r = u + g (v + n − q̇d + Λ (q − qd)): the plant gets the feed-forward u − g (q̇d + Λ qd)
+        # (+ g n) ramped by its rate, and closes −g (v + Λ q) itself (the period kernel's ``feedforward``)
+        try:
+            u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
+                                                              qd_dot, qd_ddot, noise)
+        except ValueError:  # a controller's command that is a view (another law's): (B, n) rows
+            u, u_applied, rate_applied = _rows((self.B, n), u, u_applied, rate_applied)
+            u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
+                                                              qd_dot, qd_ddot, noise)
         if self._any_total:  # the sampled u_T, held over each period
             total = self.total_through_delay[:, None]
             ff = np.where(total, u_applied, ff)
