@@ -17,13 +17,10 @@ from typing import Protocol
 
 import numpy as np
 
+from . import _dls_kernel
 from .errors import InvalidParameter, check_positive
 from .filters import FilteredDerivative, FirstOrderLowPass
 
-
-_EYE3 = np.eye(3)
-_EYE3.setflags(write=False)
-_max = np.maximum.reduce  # np.max without its Python wrapper (a NaN propagates alike)
 
 
 class ArmKinematics(Protocol):
@@ -33,10 +30,9 @@ class ArmKinematics(Protocol):
 
 def damped_pseudoinverse(J: np.ndarray, damping: float) -> np.ndarray:
     """J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹: J⁺ b minimises |J x − b|² + λ² |x|², finite at singular J and for
-    any b (an unreachable target only stretches the arm)."""
-    m = J.shape[0]
-    eye = _EYE3 if m == 3 else np.eye(m)  # a task-space position: 3 rows, every period
-    return J.T @ np.linalg.solve(J @ J.T + (damping**2) * eye, eye)
+    any b (an unreachable target only stretches the arm). J is (m, n), m ≤ 8 task rows (csrc/dls_kernel.c:
+    J Jᵀ + λ² I by Cholesky; a 3 × 3 ``np.linalg.solve`` costs more than the rest of a period's IK)."""
+    return _dls_kernel.pinv(np.ascontiguousarray(J, dtype=float), float(damping))
 
 
 class WristEstimator:
@@ -113,16 +109,11 @@ class ReferenceGenerator:
     def velocity(self, qd: np.ndarray, p_target: np.ndarray, p_target_dot: np.ndarray) -> np.ndarray:
         """q̇d solving J(qd) q̇d = ṗ − Ψ h by damped least squares (+ null-space pull for n > 3)."""
         p, J = self.kinematics.ee_position_and_jacobian(qd)
-        h = p - p_target
-        J_pinv = damped_pseudoinverse(J, self.damping)
-        qd_dot = J_pinv @ (p_target_dot - self.psi * h)
-        if self.n > 3 and self.nullspace_gain > 0.0:
-            null = np.eye(self.n) - J_pinv @ J
-            qd_dot = qd_dot + null @ (self.nullspace_gain * (self.q_home - qd))
-        peak = float(_max(np.abs(qd_dot), axis=None))
-        if peak > self.max_joint_speed:
-            qd_dot = qd_dot * (self.max_joint_speed / peak)
-        return qd_dot
+        c = np.ascontiguousarray
+        # J⁺ (ṗ − Ψ (p − p_target)) + (I − J⁺ J) k (q_home − qd), capped at max_joint_speed (csrc/dls_kernel.c)
+        return _dls_kernel.velocity(c(J, dtype=float), c(p, dtype=float), c(p_target, dtype=float),
+                                    c(p_target_dot, dtype=float), c(qd, dtype=float), self.q_home, self.psi,
+                                    self.damping, self.nullspace_gain if self.n > 3 else 0.0, self.max_joint_speed)
 
     def update(self, p_target: np.ndarray, p_target_dot: np.ndarray):
         """Reference now -> (qd, q̇d, q̈d); then qd advances by dt (explicit Euler: Ψ dt = 0.005).

@@ -1,7 +1,8 @@
 """The compiled kernels of the single-run path (csrc/, docs/measurements.md#single-run-speed) against
 independent evaluations: the L1 sample against the closed form by ``scipy.linalg.expm`` per joint, the
 plant period against its sub-steps written in numpy around ``pin.aba`` (bit for bit), the engine's
-period arithmetic and the sinusoid against the numpy expressions they replace, and their argument checks."""
+period arithmetic, the sinusoid and the command generator's damped least squares against the numpy
+expressions they replace, and their argument checks."""
 
 import copy
 
@@ -12,7 +13,7 @@ from scipy.linalg import expm
 
 from app.sim import _period_kernel
 from controllers import ControllerConfig, L1Batch, MRACBatch, SecondOrderLowPass, projection
-from controllers import _l1_kernel, _reference_kernel
+from controllers import _dls_kernel, _l1_kernel, _reference_kernel, damped_pseudoinverse
 from controllers.l1_batch import R, SG, TH, U, UD
 from robots import BatchPlant, load_robot
 
@@ -224,3 +225,51 @@ def test_a_kernel_given_a_wrong_array_names_the_argument():
     ctrl = L1Batch([ControllerConfig()], 3, DT)
     with pytest.raises(ValueError, match="r_tilde"):
         _l1_kernel.step(ctrl._par, ctrl.x, ctrl.rho, np.zeros(2), z[:1], None, None, DT)
+
+
+def _numpy_pinv(J, lam):
+    m = J.shape[0]
+    return J.T @ np.linalg.solve(J @ J.T + lam * lam * np.eye(m), np.eye(m))
+
+
+@pytest.mark.parametrize("shape,rank", [((3, 3), 3), ((3, 7), 3), ((2, 6), 2), ((3, 3), 1), ((3, 6), 2)])
+def test_the_damped_pseudoinverse_is_numpys_solve(shape, rank):
+    """J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹ by Cholesky equals numpy's LU solve, for full-rank and rank-deficient
+    (singular) Jacobians with λ > 0, to what two backward-stable solves can agree: 8 ε cond(J Jᵀ + λ² I)
+    of its scale."""
+    rng = np.random.default_rng(rank * 10 + shape[1])
+    m, n = shape
+    J = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, n))
+    for lam in (0.02, 1e-3, 0.5):
+        want = _numpy_pinv(J, lam)
+        got = damped_pseudoinverse(J, lam)
+        cond = np.linalg.cond(J @ J.T + lam * lam * np.eye(m))
+        np.testing.assert_allclose(got, want, rtol=0, atol=8 * np.finfo(float).eps * cond * np.abs(want).max())
+
+
+@pytest.mark.parametrize("n", [3, 7])
+def test_the_generator_velocity_is_eq35_with_the_null_space_and_the_cap(n):
+    """q̇d = J⁺ (ṗ − Ψ (p − p_target)) + (I − J⁺ J) k (q_home − qd), scaled to max |q̇d| ≤ the cap:
+    the kernel against the numpy expression, for a 3- and a 7-joint arm, capped and not."""
+    rng = np.random.default_rng(n)
+    J, p, pt, ptd = rng.normal(size=(3, n)), rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+    qd, home = rng.normal(size=n), rng.normal(size=n)
+    X = _numpy_pinv(J, 0.02)
+    want = X @ (ptd - 5.0 * (p - pt))
+    if n > 3:
+        want = want + (np.eye(n) - X @ J) @ (1.0 * (home - qd))
+    for cap in (1e3, 0.5 * np.abs(want).max()):
+        got = _dls_kernel.velocity(J, p, pt, ptd, qd, home, 5.0, 0.02, 1.0 if n > 3 else 0.0, cap)
+        scaled = want * min(1.0, cap / np.abs(want).max())
+        np.testing.assert_allclose(got, scaled, rtol=0, atol=1e-12 * np.abs(want).max())
+        assert np.abs(got).max() <= cap * (1 + 1e-15)
+
+
+def test_the_damped_least_squares_refuse_what_they_cannot_solve():
+    """λ = 0 at a singular pose and a non-finite Jacobian are ValueErrors, as is a Jacobian of 9 task rows."""
+    with pytest.raises(ValueError, match="not positive definite"):
+        damped_pseudoinverse(np.zeros((3, 3)), 0.0)
+    with pytest.raises(ValueError, match="not positive definite"):
+        damped_pseudoinverse(np.full((3, 3), np.nan), 0.02)
+    with pytest.raises(ValueError, match="1..8 rows"):
+        damped_pseudoinverse(np.ones((9, 3)), 0.02)
