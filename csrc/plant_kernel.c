@@ -1,11 +1,13 @@
 /* robots._plant_kernel: one plant period of B runs, its sub-steps around the dynamics (robots/batch_plant.py).
  *
+ * The state is kept in the robot's public joint order; Pinocchio's order is only the dynamics' own.
  * Per sub-step k of h = dt / substeps (robots/plant.py derives the step):
- *     tau = (tau_ff + tau_ext) + (k + 1/2) (tau_ff_rate h)   reordered from public to Pinocchio order
- *     tau <- tau - K q - D v,   a = solve(*prefix, q, v, tau),   v <- v + h a,   q <- q + h v
+ *     tau = (tau_ff + tau_ext) + (k + 1/2) (tau_ff_rate h),   tau <- tau - K q - D v
+ *     a = solve(*prefix, P q, P v, P tau) (P: public to Pinocchio order),   v <- v + h P^-1 a,   q <- q + h v
  * `solve` is the dynamics: pin.aba(model, data, q, v, tau) for a single run (prefix = (model, data),
  * called with (nv,) vectors) or robots.batch_aba's batched solver for (B, nv) rows. The arithmetic is
- * numpy's elementwise order, so a period's bits are those of the sub-steps written in numpy. */
+ * numpy's elementwise order (a permutation changes no value), so a period's bits are those of the
+ * sub-steps written in numpy. */
 #include "ndarray_args.h"
 
 static const char K[] = "plant kernel period";
@@ -28,9 +30,9 @@ static PyObject *call_view(PyObject *base, npy_intp nv, int single) {
 }
 
 /* period(solve, prefix, q, v, ff, rate, ext, K, D, h, substeps, inverse, single) -> (q+, v+, a)
- * q, v, K, D (B, nv) Pinocchio order; ff, rate, ext (B, nv) public order (rate, ext may be None; K, D
- * None: no servo term); inverse: the (nv,) int64 public index of each Pinocchio joint, or None when the
- * orders agree; single: solve takes (nv,) vectors. Returns new (B, nv) arrays. */
+ * Every array (B, nv) public order; rate, ext may be None, and K, D None for no servo term; inverse:
+ * the (nv,) int64 public index of each Pinocchio joint, or None when the orders agree; single: solve
+ * takes (nv,) vectors. Returns new (B, nv) arrays, public order, q+ and v+ read-only. */
 static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 13) {
         PyErr_Format(PyExc_TypeError, "%s: expected 13 arguments, got %zd", K, nargs);
@@ -90,20 +92,29 @@ static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     }
 
     PyObject *q_new = l1arm_empty_like(q_obj), *v_new = l1arm_empty_like(q_obj), *a_new = l1arm_empty_like(q_obj),
-             *tau = l1arm_empty_like(q_obj), *pub = NULL, *qc = NULL, *vc = NULL, *tc = NULL, *result = NULL;
-    double *buf = NULL;
+             *tau = l1arm_empty_like(q_obj), *qp = NULL, *vp = NULL, *qc = NULL, *vc = NULL, *tc = NULL,
+             *result = NULL;
+    double *tp = NULL;
     if (!q_new || !v_new || !a_new || !tau)
         goto done;
     double *q = PyArray_DATA((PyArrayObject *)q_new), *v = PyArray_DATA((PyArrayObject *)v_new),
            *a_out = PyArray_DATA((PyArrayObject *)a_new), *t = PyArray_DATA((PyArrayObject *)tau);
     memcpy(q, q0, sizeof(double) * N);
     memcpy(v, v0, sizeof(double) * N);
-    if (has_inv && !(buf = PyMem_Malloc(sizeof(double) * N))) {
-        PyErr_NoMemory();
-        goto done;
+    /* what the dynamics are called with: the state itself when the orders agree, else Pinocchio-order copies */
+    if (has_inv) {
+        qp = l1arm_empty_like(q_obj);
+        vp = l1arm_empty_like(q_obj);
+        if (!qp || !vp || !(tp = PyMem_Malloc(sizeof(double) * N))) {
+            if (!PyErr_Occurred())
+                PyErr_NoMemory();
+            goto done;
+        }
     }
-    qc = call_view(q_new, nv, single);
-    vc = call_view(v_new, nv, single);
+    double *q_call = has_inv ? PyArray_DATA((PyArrayObject *)qp) : q,
+           *v_call = has_inv ? PyArray_DATA((PyArrayObject *)vp) : v, *t_pub = has_inv ? tp : t;
+    qc = call_view(has_inv ? qp : q_new, nv, single);
+    vc = call_view(has_inv ? vp : v_new, nv, single);
     tc = call_view(tau, nv, single);
     if (!qc || !vc || !tc)
         goto done;
@@ -114,21 +125,21 @@ static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     call[np_] = qc, call[np_ + 1] = vc, call[np_ + 2] = tc;
     for (long k = 0; k < substeps; k++) {
         double ramp = (double)k + 0.5;
-        double *tp = has_inv ? buf : t;  /* the public-order torque, reordered into t below */
         for (npy_intp i = 0; i < N; i++) {
             double f = has_ext ? ff[i] + ext[i] : ff[i];
-            tp[i] = has_rate ? f + ramp * (rate[i] * h) : f;
+            f = has_rate ? f + ramp * (rate[i] * h) : f;
+            if (has_K)
+                f = f - Kq[i] * q[i];
+            if (has_D)
+                f = f - Dv[i] * v[i];
+            t_pub[i] = f;
         }
         if (has_inv)
             for (npy_intp b = 0; b < B; b++)
-                for (npy_intp j = 0; j < nv; j++)
-                    t[b * nv + j] = buf[b * nv + inv[j]];
-        if (has_K)
-            for (npy_intp i = 0; i < N; i++)
-                t[i] = t[i] - Kq[i] * q[i];
-        if (has_D)
-            for (npy_intp i = 0; i < N; i++)
-                t[i] = t[i] - Dv[i] * v[i];
+                for (npy_intp j = 0; j < nv; j++) {
+                    npy_intp i = b * nv + inv[j];
+                    q_call[b * nv + j] = q[i], v_call[b * nv + j] = v[i], t[b * nv + j] = t_pub[i];
+                }
         PyObject *acc = PyObject_Vectorcall(solve, call, np_ + 3, NULL);
         if (!acc)
             goto done;
@@ -137,19 +148,23 @@ static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
             Py_DECREF(acc);
             goto done;
         }
+        for (npy_intp b = 0; b < B; b++)
+            for (npy_intp j = 0; j < nv; j++)  /* a is Pinocchio order: joint j is public inv[j] */
+                a_out[b * nv + (has_inv ? inv[j] : j)] = a[b * nv + j];
+        Py_DECREF(acc);
         for (npy_intp i = 0; i < N; i++) {
-            v[i] = v[i] + h * a[i];
+            v[i] = v[i] + h * a_out[i];
             q[i] = q[i] + h * v[i];
         }
-        if (k == substeps - 1)
-            memcpy(a_out, a, sizeof(double) * N);
-        Py_DECREF(acc);
     }
+    /* handed out by BatchPlant.state() as they are: nobody may write to a state the engine recorded */
+    PyArray_CLEARFLAGS((PyArrayObject *)q_new, NPY_ARRAY_WRITEABLE);
+    PyArray_CLEARFLAGS((PyArrayObject *)v_new, NPY_ARRAY_WRITEABLE);
     result = Py_BuildValue("(OOO)", q_new, v_new, a_new);
 done:
-    PyMem_Free(buf);
-    Py_XDECREF(qc); Py_XDECREF(vc); Py_XDECREF(tc);
-    Py_XDECREF(q_new); Py_XDECREF(v_new); Py_XDECREF(a_new); Py_XDECREF(tau); Py_XDECREF(pub);
+    PyMem_Free(tp);
+    Py_XDECREF(qc); Py_XDECREF(vc); Py_XDECREF(tc); Py_XDECREF(qp); Py_XDECREF(vp);
+    Py_XDECREF(q_new); Py_XDECREF(v_new); Py_XDECREF(a_new); Py_XDECREF(tau);
     return result;
 }
 

@@ -10,13 +10,13 @@ with per-run servo gains K, D (B, nv), base acceleration (B, 3) (g − a_base is
 gravity; runs without base motion keep g) and external torque (B, nv). ``Plant`` is this class
 with B = 1.
 
-The dynamics of one period are ``BatchABA`` (robots/batch_aba.py): the runs are partitioned into
-classes of identical (armature, gravity), each solved by a ``pin.aba`` loop or one
-``pin.abaInParallel`` call. ``method="auto"`` uses abaInParallel for classes of at least
-``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``plant_bench.measure`` (its module doc has the
-table: abaInParallel wins from B = 2 on; at B = 1 the plain ``pin.aba``, which ``Plant`` needs). With
-``method="parallel"`` (and ``"auto"`` for B ≥ 2) results match single runs to rounding only (WORLD
-convention, see robots/batch_aba.py); ``method="loop"`` is bit-for-bit ``Plant`` for every run.
+A period's sub-steps are one call of the compiled ``robots._plant_kernel.period`` (csrc/plant_kernel.c),
+the state kept in public joint order; the dynamics it calls back are ``BatchABA`` (robots/batch_aba.py):
+the runs are partitioned into classes of identical (armature, gravity), each solved by a ``pin.aba``
+loop or one ``pin.abaInParallel`` call. ``method="auto"`` uses abaInParallel for classes of at least
+``PARALLEL_MIN_RUNS`` = 2 runs, chosen by ``plant_bench.measure`` (abaInParallel wins from B = 2 on;
+at B = 1 the plain ``pin.aba``). With ``method="parallel"`` (and ``"auto"`` for B ≥ 2) results match
+single runs to rounding only (WORLD convention); ``method="loop"`` is bit-for-bit ``Plant`` for every run.
 
 Runs can be frozen (``freeze``) or left out of one step (``step(..., active=mask)``): they are
 neither advanced nor passed to ABA, so a diverged run's NaNs never enter another run's arithmetic
@@ -35,7 +35,7 @@ from .model import Robot
 
 
 class BatchPlant:
-    """States (q, v) of B runs of one robot, (B, nv) arrays in Pinocchio order inside, public outside."""
+    """States (q, v) of B runs of one robot, (B, nv) arrays in public order (Pinocchio's only for ABA)."""
 
     def __init__(self, robot: Robot, q0, v0=None, num_threads: int = 1, *, gravity_world=None,
                  method: str = "auto"):
@@ -57,7 +57,7 @@ class BatchPlant:
         self._gravity0 = g
         self._aba = BatchABA(robot.model, int(num_threads), method)
         self._armature0 = np.array(robot.model.armature, dtype=float)
-        self._friction_pin = robot.to_pin(robot.friction)
+        self._friction = np.array(robot.friction, dtype=float)  # public order
         self._gravity = np.tile(g, (self.batch_size, 1))  # [m/s²] apparent gravity g − a_base per run
         self._tau_ext_public = np.zeros((self.batch_size, nv))  # [N m]
         self._has_ext = False
@@ -69,8 +69,7 @@ class BatchPlant:
         self.reset(q, v0)
 
     def __getstate__(self) -> dict:
-        """A copy (``copy.deepcopy``: a fork, a snapshot) leaves the ABA plan out (it holds ``pin.aba``,
-        which cannot be copied); the copy builds its own at its first step."""
+        """A copy (a fork, a snapshot) leaves out the ABA plan (``pin.aba`` cannot be copied): it builds its own."""
         state = self.__dict__.copy()
         state["_plan"] = state["_classes"] = state["_plan_key"] = None
         return state
@@ -108,11 +107,11 @@ class BatchPlant:
             raise BatchPlantError(what, f"shape ({batch}, {nv}) or ({nv},)", shape_of(arr))
         return arr
 
-    def _to_pin_rows(self, x, what: str) -> np.ndarray:
-        """x as a new (B, nv) float array in Pinocchio order (checked unless it is one already)."""
+    def _new_rows(self, x, what: str) -> np.ndarray:
+        """x as a new (B, nv) float array in public order (checked unless it is one already)."""
         if type(x) is np.ndarray and x.shape == self._shape and x.dtype == np.float64:
-            return self.robot.to_pin(x)  # a copy: the caller may write to it
-        return self.robot.to_pin(self._rows(x, what, self.batch_size))
+            return x.copy()  # a copy: the caller may write to it
+        return np.array(self._rows(x, what, self.batch_size))
 
     def _public_rows(self, x, what: str) -> np.ndarray:
         """x as a (B, nv) float array in public order: itself if it is one already (not written to), else checked."""
@@ -137,42 +136,48 @@ class BatchPlant:
     def reset(self, q0, v0=None, t: float = 0.0) -> None:
         """New states for every run (public order, (B, nv) or one (nv,) row); unfreezes every run."""
         B = self.batch_size
-        self._q = self._to_pin_rows(q0, "q0")
-        self._v = np.zeros_like(self._q) if v0 is None else self._to_pin_rows(v0, "v0")
-        self._a = np.zeros_like(self._q)
+        q = self._new_rows(q0, "q0")
+        self._set(q, np.zeros_like(q) if v0 is None else self._new_rows(v0, "v0"), np.zeros_like(q))
         self._t = np.full(B, float(t))  # [s] per run: frozen runs keep their time
         self._elapsed = 0.0  # [s] advanced by every run since _t was last brought up to date
         self._frozen[:] = False
         self._any_frozen = False
 
+    def set_states(self, q, v, a=None) -> None:
+        """Every run's (q [rad], v [rad/s]) and, if given, the last q̈ [rad/s²] (``a``), (B, nv) public
+        order, without touching time or frozen runs (the linearization's perturbed states)."""
+        q = self._new_rows(q, "q")
+        self._set(q, self._new_rows(v, "v"), self._a if a is None else self._new_rows(a, "a"))
+
+    def _set(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """New state arrays (public order), made read-only: ``state`` hands them out as they are."""
+        q.flags.writeable = v.flags.writeable = False
+        self._q, self._v, self._a = q, v, a
+
     @property
     def q(self) -> np.ndarray:
         """Joint positions [rad], (B, nv) public order (a copy)."""
-        return self.robot.to_public(self._q)
+        return self._q.copy()
 
     @property
     def v(self) -> np.ndarray:
         """Joint velocities [rad/s], (B, nv) public order (a copy)."""
-        return self.robot.to_public(self._v)
+        return self._v.copy()
 
     @property
     def a(self) -> np.ndarray:
         """Joint accelerations [rad/s²] of each run's last sub-step, (B, nv) public order (a copy)."""
-        return self.robot.to_public(self._a)
+        return self._a.copy()
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q [rad], v [rad/s]), (B, nv) public order, read-only and not copied where the orders agree:
-        ``step`` replaces the plant's arrays and never writes to the ones it has handed out."""
-        if self._reorder:
-            return self.robot.to_public(self._q), self.robot.to_public(self._v)
-        q, v = self._q, self._v
-        q.flags.writeable = v.flags.writeable = False
-        return q, v
+        """(q [rad], v [rad/s]), (B, nv) public order, read-only and not copied: ``step`` replaces the
+        plant's arrays (read-only from the kernel) and never writes to them."""
+        return self._q, self._v
 
     @property
     def q_pin(self) -> np.ndarray:
         """Joint positions [rad], (B, nv) Pinocchio order (a copy)."""
-        return self._q.copy()
+        return self.robot.to_pin(self._q)
 
     @property
     def t(self) -> np.ndarray:
@@ -195,15 +200,15 @@ class BatchPlant:
 
     def set_servo(self, stiffness=0.0, damping=0.0) -> None:
         """Continuous joint servo τ = … − K q − D q̇: one number, (nv,) or (B, nv), public order."""
-        K = self._to_pin_rows(stiffness, "servo stiffness")
-        D = self._to_pin_rows(damping, "servo damping")
+        K = self._new_rows(stiffness, "servo stiffness")
+        D = self._new_rows(damping, "servo damping")
         if not (np.isfinite(K).all() and np.isfinite(D).all()) or (D < 0).any():
             raise BatchPlantError("servo", "finite stiffness and damping >= 0", (stiffness, damping))
         self._K = K
-        self._D = D + self._friction_pin
+        self._D = D + self._friction
+        self._D_pin = self.robot.to_pin(self._D)  # the implicit damping's share of ABA's armature
         self._has_K = bool(np.any(K))
         self._has_D = bool(np.any(self._D))
-        self._K0, self._D0 = self._K[0], self._D[0]  # the single run's rows (views)
         self._armature_h = self._armature = None  # the cached per-run armature and its h
         self._classes = None  # partition of all runs for (armature, gravity)
 
@@ -230,7 +235,7 @@ class BatchPlant:
         or the base motion: h and the ABA solver ``(solve, prefix, single)`` (kept across steps)."""
         h = dt / substeps
         if self._armature_h != h:
-            self._armature, self._armature_h, self._classes = self._armature0 + h * self._D, h, None  # (B, nv)
+            self._armature, self._armature_h, self._classes = self._armature0 + h * self._D_pin, h, None  # (B, nv)
         if rows is not None:
             classes = self._aba.partition(self._armature[rows], self._gravity[rows])
             return (h, *self._aba.solver(classes, len(rows)))
@@ -242,8 +247,7 @@ class BatchPlant:
 
     def step(self, dt: float, tau_ff, tau_ff_rate=None, substeps: int = 1, active=None) -> None:
         """Advance the runs that are ``active`` (default: all) and not frozen by dt [s] in ``substeps``
-        equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc). The sub-steps
-        around the dynamics are one call of the compiled ``robots._plant_kernel.period`` (csrc/plant_kernel.c)."""
+        equal sub-steps; torques public order, (nv,) or (B, nv) (see the module doc)."""
         if substeps.__class__ is not int and not (isinstance(substeps, np.integer) and not isinstance(substeps, bool)):
             substeps = None
         if substeps is None or substeps < 1 or not dt > 0.0:
@@ -261,11 +265,10 @@ class BatchPlant:
                 return
             rows = None if run.all() else np.flatnonzero(run)
             h, solve, prefix, single = self._schedule(dt, substeps, rows)
-        shape = self._shape
-        ff = tau_ff if tau_ff.__class__ is np.ndarray and tau_ff.shape == shape and tau_ff.dtype == np.float64 \
-            else self._rows(tau_ff, "tau_ff", self.batch_size)
-        rate = tau_ff_rate
-        if rate is not None and not (rate.__class__ is np.ndarray and rate.shape == shape and rate.dtype == np.float64):
+        ff, rate = tau_ff, tau_ff_rate
+        if not (ff.__class__ is np.ndarray and ff.shape == self._shape and ff.dtype == np.float64):
+            ff = self._rows(tau_ff, "tau_ff", self.batch_size)
+        if rate is not None and not (rate.__class__ is np.ndarray and rate.shape == self._shape and rate.dtype == np.float64):
             rate = self._rows(tau_ff_rate, "tau_ff_rate", self.batch_size)
         ext = self._tau_ext_public if self._has_ext else None
         K = self._K if self._has_K else None
@@ -282,11 +285,12 @@ class BatchPlant:
             self._q, self._v, self._a = out
             self._elapsed += dt
             return
-        pick = lambda x: None if x is None else np.ascontiguousarray(x[rows])  # noqa: E731
-        q, v, a = _plant_kernel.period(solve, prefix, pick(self._q), pick(self._v), pick(ff), pick(rate), pick(ext),
-                                       pick(K), pick(D), h, substeps, inverse, single)
-        self._q, self._v, self._a = self._q.copy(), self._v.copy(), self._a.copy()
-        self._q[rows], self._v[rows], self._a[rows] = q, v, a
+        q, v, a = _plant_kernel.period(solve, prefix, *(None if x is None else _c(x[rows]) for x in
+                                                        (self._q, self._v, ff, rate, ext, K, D)),
+                                       h, substeps, inverse, single)
+        q_all, v_all, a_all = self._q.copy(), self._v.copy(), self._a.copy()
+        q_all[rows], v_all[rows], a_all[rows] = q, v, a
+        self._set(q_all, v_all, a_all)
         self._t += self._elapsed  # bring every run's time up to date, then advance these
         self._elapsed, self._t[rows] = 0.0, self._t[rows] + dt
 

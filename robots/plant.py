@@ -29,7 +29,7 @@ from .model import Robot
 
 
 class Plant:
-    """State (q, v) of a robot, in Pinocchio order inside; public order at the interface."""
+    """State (q, v) of a robot in its public joint order (Pinocchio's only inside the dynamics)."""
 
     def __init__(self, robot: Robot, q0=None, v0=None, gravity_world=None):
         self.robot = robot

@@ -59,11 +59,10 @@ def sinusoid_breakdown(calls: int = 2000, repeats: int = 5) -> dict[str, float]:
     _, ff, ff_rate = feedforward(None)
     solve, prefix, _ = plant._plan[1:]
     q_pin, v_pin, tau_pin = plant.q_pin[0], robot.to_pin(v)[0], robot.to_pin(ff)[0]
-    block = np.empty((len(TRAJECTORY_FIELDS), robot.nv))
+    block, names = np.empty((1, len(TRAJECTORY_FIELDS), robot.nv)), tuple(TRAJECTORY_FIELDS)
 
-    def record(_):
-        last = sim.last
-        np.concatenate([last[name] for name in TRAJECTORY_FIELDS], out=block)
+    def record(_):  # as app/sim/batch_run.record writes a period's row
+        _period_kernel.record(block, 0, sim.last, names)
 
     def period(_):
         sim.step()

@@ -14,6 +14,7 @@ import numpy as np
 from app.config import Scenario
 from robots import Kinematics, Robot
 
+from . import _period_kernel
 from .build import load_scenario_robot
 from .engine import BatchSimulation, batch_key
 from .results import TRAJECTORY_FIELDS, RunningMetrics, RunResult, check_run_size
@@ -37,10 +38,11 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
     B, n = sim.B, sim.n
     if keep:
         check_run_size(steps, n, sim.dt, B)
-        # one (fields × B, n) block per period, written by one concatenate (ten row writes cost more)
+        # one (fields × B, n) row per period, written by one kernel call (numpy's concatenate if a field
+        # is not a float64 (B, n) array, e.g. another source's (n,) reference)
         block = np.empty((steps, len(TRAJECTORY_FIELDS) * B, n))
         arrays = {name: block[:, i * B:(i + 1) * B] for i, name in enumerate(TRAJECTORY_FIELDS)}  # (steps, B, n) views
-        concatenate = np.concatenate
+        write, names = _period_kernel.record, tuple(TRAJECTORY_FIELDS)
     else:
         sq, peaks = np.zeros((B, n)), {k: np.zeros((B, n)) for k in ("u", "u_total", "r_tilde")}
     wall0 = time.perf_counter()
@@ -51,7 +53,10 @@ def record(sim: BatchSimulation, steps: int, keep: bool = True, on_step=None) ->
         if on_step is not None:
             on_step()
         if keep:
-            concatenate([last[name] for name in TRAJECTORY_FIELDS], out=block[p])
+            try:
+                write(block, p, last, names)
+            except ValueError:
+                np.concatenate([np.broadcast_to(last[name], (B, n)) for name in names], out=block[p])
         else:
             act = sim.active[:, None]
             e = last["q"] - last["qd"]

@@ -76,16 +76,15 @@ def get_states(engine) -> np.ndarray:
 
 def set_states(engine, Z: np.ndarray) -> None:
     """Every run's state from the rows of Z (B, N)."""
-    n, B, robot, plant, ctrl = engine.n, engine.B, engine.robot, engine.plant, engine.controller
+    n, B, plant, ctrl = engine.n, engine.B, engine.plant, engine.controller
     Z = np.asarray(Z, dtype=float).reshape(B, -1)
-    plant._q = robot.to_pin(Z[:, :n])
-    plant._v = robot.to_pin(Z[:, n:2 * n])
     rest = Z[:, 2 * n:]
+    reference_system = engine.kind == "reference-system"
+    plant.set_states(Z[:, :n], Z[:, n:2 * n], rest[:, 2 * n:3 * n] if reference_system else None)
     if engine.kind in L1_FAMILY:
         ctrl.x = rest.reshape(B, 5, n).copy()
-    elif engine.kind == "reference-system":
+    elif reference_system:
         ctrl._x = rest[:, :2 * n].reshape(B, 2, n).copy()
-        plant._a = robot.to_pin(rest[:, 2 * n:3 * n])
         engine._u_prev = rest[:, 3 * n:].copy()
 
 
