@@ -78,9 +78,9 @@ def test_a_push_from_the_page_moves_the_arm_and_the_controller_recovers(app_page
     n = loop.sim.robot.nv
     error = lambda w: np.max(np.abs(w["q"] - w["qd"]), axis=1)  # noqa: E731
     quiet = float(np.max(error(loop.plots.window(1.0, None))))
-    t_push = loop.sim.t
+    t_push, shown = loop.sim.t, app.scene.pushes_shown
     page.get_by_role("button", name="Push (p)").click()
-    assert wait_for(lambda: app.scene.push_arrow.visible, timeout=30)
+    assert wait_for(lambda: app.scene.pushes_shown > shown, timeout=30)  # drawn, however the ticks fell
     assert wait_for(lambda: loop.sim.t > t_push + 3.5, timeout=20)
     w = loop.plots.window(5.0, None)
     e, t = error(w), w["t"]

@@ -147,6 +147,25 @@ def test_a_push_moves_the_arm_in_every_task_and_the_controller_recovers(mode):
     assert pushed.sim.status == "ok"
 
 
+def test_a_push_that_ends_between_two_frames_is_drawn_in_the_next_one():
+    """A loaded loop can step past a whole pulse between two frames of the view: the next frame drawn still
+    shows the push (with its force), the one after does not; a history frame shows it only while it lasts."""
+    from app.dashboard.push import PUSH_S
+
+    loop = headless(mode="step")
+    run(loop, 1.0)
+    loop.publish(force=True)  # a frame drawn at this period
+    loop.inbox.command("push")
+    loop.apply_pending()
+    run(loop, PUSH_S + 0.1)  # the whole pulse, no frame drawn
+    assert loop.snapshot().push is None  # what is now: no pulse
+    loop.publish(force=True)
+    assert loop.good.push is not None and np.linalg.norm(loop.good.push) > 0
+    run(loop, 0.05)
+    loop.publish(force=True)
+    assert loop.good.push is None
+
+
 def test_running_rms_since_reset_reads_the_ghost_against_the_main_run():
     """Sinusoid, an l1 ghost at Γ = 1e3 beside the main l1 at 1e5: the running RMS of q − qd per joint is the
     RMS of every period since Reset (checked against the records stepped alike), the ghost's is larger, and

@@ -31,6 +31,26 @@ def test_wrist_target_is_visible_and_grabbable_at_rest_and_the_force_arrow_shows
         app.stop()
 
 
+def test_a_push_arrow_stays_on_screen_for_its_minimum_wall_time():
+    """A push drawn for one frame (a 0.2 s pulse at ×8 lasts 25 ms of wall time) stays on screen PUSH_SHOWN_S
+    after its last frame, counted once, and is hidden by the first frame without it after that."""
+    from app.dashboard.scene import PUSH_SHOWN_S
+
+    app = DashboardApp(Settings(), host="127.0.0.1", port=free_port(), test_mode=True)
+    try:
+        scene, snap = app.scene, app.loop.good
+        pushed = snap.__class__(**{**snap.__dict__, "push": np.array([0.0, 15.0, 0.0])})
+        shown = scene.pushes_shown
+        scene._draw_push(pushed, 100.0)
+        assert scene.push_arrow.visible and scene.push_label.text == "push 15 N" and scene.pushes_shown == shown + 1
+        scene._draw_push(snap, 100.0 + 0.9 * PUSH_SHOWN_S)
+        assert scene.push_arrow.visible
+        scene._draw_push(snap, 100.0 + 1.1 * PUSH_SHOWN_S)
+        assert not scene.push_arrow.visible and scene.pushes_shown == shown + 1
+    finally:
+        app.stop()
+
+
 def test_camera_frames_every_robot_on_load_and_on_robot_change_and_reset_view(dash):
     """A connecting client is framed on the robot; a robot change reframes; Reset view restores the framing."""
     c = ViserTestClient(dash.port)

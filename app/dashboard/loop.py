@@ -89,6 +89,7 @@ class SimulationLoop:
         self.plots = PlotBuffer(self.sim.robot.nv)
         self.rms = RunningRms(self.sim.robot.nv)  # since this Reset (or branch)
         self.good = self.snapshot()
+        self._drawn_k = self.sim.k
         self.halted_reason = ""
         self.paused = False
         self.pace.behind = False
@@ -216,10 +217,13 @@ class SimulationLoop:
         self.halted_reason = reason
         self.view.notify("Simulation halted", reason + " — the last good state is shown; press Reset.", error=True)
 
-    def snapshot(self) -> Snapshot:
+    def snapshot(self, since_k: int | None = None) -> Snapshot:
+        """The state to draw; ``since_k``: the period of the last frame drawn, so that a push that acted
+        since then is shown even if it has ended (the view's frame; history frames show what is now)."""
         sim = self.sim
         source = sim.engine.source
-        pushed = source.force.copy() if isinstance(source, PushSource) and source.active else None
+        pushing = isinstance(source, PushSource) and (source.active if since_k is None else source.acted_since(since_k))
+        pushed = source.force.copy() if pushing else None
         pulled = source.pulled() if isinstance(source, PushSource) else None
         return Snapshot(sim.t, sim.plant.q_pin, sim.ee_position, sim.wrist_position(), sim.force,
                         bool(sim.attached), sim.mode, self.ghost.q_pin, pushed, pulled)
@@ -251,13 +255,15 @@ class SimulationLoop:
         self.publish()
 
     _next_scene = _next_plot = _next_status = 0.0
+    _drawn_k = 0  # the main run's period at the last frame drawn
 
     def publish(self, force: bool = False) -> None:
         now = self._clock()
         if force or now >= self._next_scene:
             self._next_scene = now + 1.0 / SCENE_HZ
             if not self.halted_reason:  # once halted, the last good state stays on screen
-                self.good = self.snapshot()
+                self.good = self.snapshot(self._drawn_k)
+                self._drawn_k = self.sim.k
             frame = self.rewind.frame
             self.view.draw(self.good) if frame is None else self.view.draw(frame.snap, self.rewind.trail(8.0))
         if force or now >= self._next_plot:

@@ -32,7 +32,7 @@ class PushSource:
     def __init__(self, task, engine, kinematics):
         self.task, self.engine, self.kinematics = task, engine, kinematics
         self.force = np.zeros(3)  # [N] world frame, of the pulse under way
-        self.until_k = -1  # the pulse acts on the periods before this one
+        self.from_k = self.until_k = -1  # the pulse acts on the periods from_k … until_k − 1
         self.drag: LinkDrag | None = None  # a Ctrl-drag on a link under way (perturb.py)
         self._data = kinematics.robot.model.createData()  # the drag's own kinematics
         self._zero = np.zeros((1, kinematics.robot.nv))  # [N m] no external torque
@@ -45,11 +45,17 @@ class PushSource:
 
     def start(self, force_world: np.ndarray, steps: int) -> None:
         self.force = np.asarray(force_world, dtype=float).copy()
+        self.from_k = self.engine.k
         self.until_k = self.engine.k + int(steps)
 
     @property
     def active(self) -> bool:
         return self.engine.k < self.until_k
+
+    def acted_since(self, k0: int) -> bool:
+        """A pulse is under way or acted on a period from k0 on: what a frame drawn now and last drawn at
+        period k0 must show (a tick that steps past a whole pulse would otherwise never show it)."""
+        return self.active or (self.until_k > k0 and self.from_k < self.engine.k)
 
     def external_torque(self):
         tau = self.task.external_torque()

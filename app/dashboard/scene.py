@@ -18,6 +18,7 @@ FLOOR_OPACITY = 0.8
 FORCE_SHOWN_N = 1e-4  # [N] below this the force arrow and its label are hidden
 ORANGE, RED, BLUE, MAGENTA = (240, 160, 30), (220, 30, 30), (40, 120, 230), (200, 40, 200)
 PUSH_LENGTH = 0.5  # × reach: the push arrow's length (its label says the force)
+PUSH_SHOWN_S = 0.5  # [s] of wall time a push's arrow stays on screen at least
 ASPECT_CHANGE = 0.05  # a view whose width / height changed by more than this is framed again (if untouched)
 PUSH_N_SHOWN = 20.0  # [N] a pull of this force is drawn PUSH_LENGTH long
 
@@ -37,6 +38,8 @@ class SceneView:
         self.good_wrist: np.ndarray | None = None  # the last accepted gizmo position [m]
         self.drags = 0
         self.pulls = 0  # Ctrl-drags begun on the arm's links
+        self.pushes_shown = 0  # times the push arrow appeared (each held at least PUSH_SHOWN_S on screen)
+        self._push_until = -np.inf  # [s] wall time the push arrow stays shown until
         self._frame_robot = None  # the robot the camera frames (set before its meshes load)
         self._framed: dict[int, tuple] = {}  # client id -> (robot, aspect, position [m]) of its last framing
         self.reach = 0.5
@@ -205,7 +208,7 @@ class SceneView:
         with self.server.atomic():
             self._vis.display(snap.q_pin)
             self.ghost_arm.draw(snap.ghost_q_pin)
-            self._draw_push(snap)
+            self._draw_push(snap, now)
             if trails:
                 self.ee_trail.points = _segments(self._ee_trail)
             if snap.p_wrist is None:
@@ -218,9 +221,15 @@ class SceneView:
                 self.wrist_trail.points = _segments(self._wrist_trail)
             self._draw_force(snap)
 
-    def _draw_push(self, snap) -> None:
-        """The push under way: an arrow pointing into the end effector along the force; a Ctrl-drag's
-        pull: an arrow from the grabbed point along its force (length ∝ |F|); each labelled."""
+    def _draw_push(self, snap, now: float) -> None:
+        """The push under way: an arrow pointing into the end effector along the force, on screen for at
+        least ``PUSH_SHOWN_S`` of wall time (a 0.2 s pulse at ×8 lasts 25 ms); a Ctrl-drag's pull: an
+        arrow from the grabbed point along its force (length ∝ |F|); each labelled."""
+        if snap.push is not None and snap.pull is None:
+            self.pushes_shown += not self.push_arrow.visible
+            self._push_until = now + PUSH_SHOWN_S
+        elif snap.pull is None and now < self._push_until:
+            return  # the arrow of a push that just ended stays as it was drawn
         shown = snap.push is not None or snap.pull is not None
         if self.push_arrow.visible != shown:
             self.push_arrow.visible = self.push_label.visible = shown
