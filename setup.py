@@ -20,6 +20,8 @@ setup(ext_modules=[
     _kernel("controllers._l1_kernel", "l1_kernel.c"),
     _kernel("controllers._reference_kernel", "reference_kernel.c"),
     _kernel("controllers._dls_kernel", "dls_kernel.c"),
+    _kernel("controllers._filter_kernel", "filter_kernel.c"),
     _kernel("robots._plant_kernel", "plant_kernel.c"),
     _kernel("app.sim._period_kernel", "period_kernel.c"),
+    _kernel("app.sim._interaction_kernel", "interaction_kernel.c"),
 ])

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
+from . import _filter_kernel
 from .errors import check_positive
 
 
@@ -78,9 +79,7 @@ class FirstOrderLowPass:
     def __init__(self, bandwidth: float, dt: float, y0):
         self.bandwidth = check_positive("bandwidth", bandwidth)
         self.dt = check_positive("dt", dt)
-        # 0-d arrays: numpy multiplies an array by one faster than by a Python or numpy scalar (same bits)
-        self._alpha = np.array(1.0 - np.exp(-self.bandwidth * self.dt))
-        self._bandwidth0 = np.array(self.bandwidth)
+        self._alpha = float(1.0 - np.exp(-self.bandwidth * self.dt))
         self.reset(y0)
 
     def reset(self, y0) -> None:
@@ -91,8 +90,12 @@ class FirstOrderLowPass:
         return self._y.copy()
 
     def update(self, u) -> np.ndarray:
-        self._y = self._y + self._alpha * (np.asarray(u, dtype=float) - self._y)
-        return self._y.copy()
+        """y ← y + α (u − y) (csrc/filter_kernel.c); returns the new output (a copy)."""
+        try:
+            self._y, out = _filter_kernel.lowpass(self._y, self._alpha, u)
+        except (TypeError, ValueError):  # not a float64 array of y's size: as numpy would broadcast it
+            self._y, out = _filter_kernel.lowpass(self._y, self._alpha, _like(u, self._y))
+        return out
 
 
 class FilteredDerivative:
@@ -105,8 +108,15 @@ class FilteredDerivative:
         self._lp.reset(x0)
 
     def update(self, x) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
+        """ω (x − z), then z ← z + α (x − z) (csrc/filter_kernel.c)."""
         lp = self._lp
-        derivative = lp._bandwidth0 * (x - lp._y)  # the low-pass's state, read (its arrays are replaced, never written)
-        lp._y = lp._y + lp._alpha * (x - lp._y)
+        try:
+            derivative, lp._y = _filter_kernel.derivative(lp._y, lp._alpha, lp.bandwidth, x)
+        except (TypeError, ValueError):
+            derivative, lp._y = _filter_kernel.derivative(lp._y, lp._alpha, lp.bandwidth, _like(x, lp._y))
         return derivative
+
+
+def _like(x, y: np.ndarray) -> np.ndarray:
+    """x as a C-contiguous float64 array of y's shape (broadcast as numpy's arithmetic would)."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), y.shape))

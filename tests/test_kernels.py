@@ -1,8 +1,8 @@
 """The compiled kernels of the single-run path (csrc/, docs/measurements.md#single-run-speed) against
 independent evaluations: the L1 sample against the closed form by ``scipy.linalg.expm`` per joint, the
 plant period against its sub-steps written in numpy around ``pin.aba`` (bit for bit), the engine's
-period arithmetic, the sinusoid and the command generator's damped least squares against the numpy
-expressions they replace, and their argument checks."""
+period arithmetic, the sinusoid, the first-order filters, the command-following interaction and the
+generator's damped least squares against the numpy expressions they replace, and their argument checks."""
 
 import copy
 
@@ -11,8 +11,9 @@ import pinocchio as pin
 import pytest
 from scipy.linalg import expm
 
-from app.sim import _period_kernel
+from app.sim import _interaction_kernel, _period_kernel
 from controllers import ControllerConfig, L1Batch, MRACBatch, SecondOrderLowPass, projection
+from controllers.filters import FilteredDerivative, FirstOrderLowPass
 from controllers import _dls_kernel, _l1_kernel, _reference_kernel, damped_pseudoinverse
 from controllers.l1_batch import R, SG, TH, U, UD
 from robots import BatchPlant, load_robot
@@ -273,3 +274,36 @@ def test_the_damped_least_squares_refuse_what_they_cannot_solve():
         damped_pseudoinverse(np.full((3, 3), np.nan), 0.02)
     with pytest.raises(ValueError, match="1..8 rows"):
         damped_pseudoinverse(np.ones((9, 3)), 0.02)
+
+
+def test_the_first_order_filters_are_numpys_expressions_bit_for_bit():
+    """FirstOrderLowPass: y ← y + α (u − y); FilteredDerivative: ω (x − z), z ← z + α (x − z): numpy's bits,
+    for an (n,) input and for one that broadcasts (a number, a list)."""
+    rng = np.random.default_rng(13)
+    lp, fd = FirstOrderLowPass(30.0, DT, rng.normal(size=4)), FilteredDerivative(30.0, DT, rng.normal(size=4))
+    alpha = 1.0 - np.exp(-30.0 * DT)
+    for u in (rng.normal(size=4), 0.5, [1.0, 2.0, 3.0, 4.0]):
+        y = lp.output
+        got = lp.update(u)
+        want = y + alpha * (np.broadcast_to(np.asarray(u, dtype=float), (4,)) - y)
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(lp.output, want)
+        got[:] = 0.0  # the returned output is the caller's: the filter's state does not change
+        np.testing.assert_array_equal(lp.output, want)
+        z = fd._lp.output
+        x = np.broadcast_to(np.asarray(u, dtype=float), (4,))
+        np.testing.assert_array_equal(fd.update(u), 30.0 * (x - z))
+        np.testing.assert_array_equal(fd._lp.output, z + alpha * (x - z))
+
+
+@pytest.mark.parametrize("attached", [True, False])
+def test_the_interaction_is_the_spring_its_joint_torque_and_the_measured_speed(attached):
+    """F = k (p_wrist − p_ee) while attached (else 0), τ_ext = Jᵀ F and |J v|, against numpy (n = 3 and 7)."""
+    rng = np.random.default_rng(17)
+    for n in (3, 7):
+        J, pw, pe, v = rng.normal(size=(3, n)), rng.normal(size=3), rng.normal(size=3), rng.normal(size=n)
+        F, tau, speed = _interaction_kernel.interaction(J, pw, pe, v, 500.0, attached)
+        want_F = 500.0 * (pw - pe) if attached else np.zeros(3)
+        np.testing.assert_array_equal(F, want_F)
+        np.testing.assert_allclose(tau, J.T @ want_F, rtol=1e-14, atol=1e-14 * np.abs(J.T @ want_F).max(initial=1.0))
+        assert speed == pytest.approx(float(np.linalg.norm(J @ v)), rel=1e-14)

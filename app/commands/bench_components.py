@@ -99,7 +99,7 @@ def components_bench(quick: bool = False) -> dict:
         plain = plain_python_sinusoid(sinus, duration=min(duration, 2.0))
         plain_us = min(plain_us, 1e6 * (_clock() - t0) * sinus.sim.dt / plain["duration"])
     switching = load_scenario("switching", ["duration=2"] if quick else [])
-    switching_us = min(_run_us(switching) for _ in range(2 if quick else 1))
+    switching_us = min(_run_us(switching) for _ in range(2 if quick else 3))  # best of runs, as the others
     drag_s = 1.0 if quick else 5.0
     out = {
         "pin_aba_us": 1e6 * aba,

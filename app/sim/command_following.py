@@ -23,6 +23,7 @@ from app.errors import AppError, quoted
 from controllers import FOLLOW, STATIC, ConstantReference, ReferenceGenerator, Supervisor, WristEstimator
 from robots import Kinematics, Robot
 
+from . import _interaction_kernel
 from .results import MODE_CODES, CommandLog, CommandSample
 from .wrist import eq37, solve_ik
 
@@ -85,19 +86,19 @@ class CommandFollowingTask:
             self._fixed_wrist = p_ee.copy()
             self._capture_wrist = False
         p_wrist = self.wrist_position(t)
-        self._force = self.stiffness * (p_wrist - p_ee) if attached else np.zeros(3)
-        self._tau_ext = J.T @ self._force
+        # the spring F = k (p_wrist − p_ee) while attached, its joint torque Jᵀ F and |J v| (csrc/interaction_kernel.c)
+        c = np.ascontiguousarray
+        self._force, self._tau_ext, self._ee_speed = _interaction_kernel.interaction(
+            c(J, dtype=float), c(p_wrist, dtype=float), c(p_ee, dtype=float), c(v_meas, dtype=float), self.stiffness,
+            attached)
         p_hat, p_hat_dot = self.estimator.update(q_meas, self._force)
-        v_ee = J @ v_meas
-        self._ee_speed = math.sqrt(float(v_ee @ v_ee))
         if t < self.scenario.switching.start - 1e-12:
             ref = self._init_reference(t)
         else:
             if not self._supervising:  # the supervisor takes over in static positioning
                 self._supervising = True
                 self._enter_static(q_meas)
-            F_f = self.estimator.filtered_force
-            force_meas = math.sqrt(float(F_f @ F_f))
+            force_meas = math.hypot(*self.estimator.filtered_force.tolist())  # |F_f| [N]
             if self.supervisor.update(t, force_meas, self._ee_speed):
                 if self.supervisor.mode == STATIC:
                     self._enter_static(q_meas)
