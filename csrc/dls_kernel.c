@@ -166,10 +166,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_dls_kernel", "Damped least squares, compiled.", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__dls_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_dls_kernel, "Damped least squares, compiled.", methods)

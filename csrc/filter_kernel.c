@@ -78,10 +78,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_filter_kernel", "First-order filters, compiled.", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__filter_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_filter_kernel, "First-order filters, compiled.", methods)

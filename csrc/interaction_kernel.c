@@ -53,10 +53,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_interaction_kernel",
-                                    "The command-following task's interaction model, compiled.", -1, methods};
-
-PyMODINIT_FUNC PyInit__interaction_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_interaction_kernel, "The command-following task's interaction model, compiled.", methods)

@@ -195,9 +195,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_l1_kernel", "The L1 law's compiled sample.", -1, methods};
-
-PyMODINIT_FUNC PyInit__l1_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_l1_kernel, "The L1 law's compiled sample.", methods)

@@ -102,4 +102,12 @@ static inline int l1arm_new_like(PyObject *like, int count, PyObject **out, doub
     return 0;
 }
 
+/* The module's definition and init function: PyInit_<name>, numpy's C API imported first. */
+#define L1ARM_MODULE(name, doc, methods)                                                          \
+    static struct PyModuleDef name##_definition = {PyModuleDef_HEAD_INIT, #name, doc, -1, methods};  \
+    PyMODINIT_FUNC PyInit_##name(void) {                                                           \
+        import_array();                                                                            \
+        return PyModule_Create(&name##_definition);                                                \
+    }
+
 #endif

@@ -120,10 +120,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_period_kernel", "The engine period's arithmetic.", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__period_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_period_kernel, "The engine period's arithmetic.", methods)

@@ -173,10 +173,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_plant_kernel", "The plant's compiled period.", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__plant_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_plant_kernel, "The plant's compiled period.", methods)

@@ -35,10 +35,4 @@ static PyMethodDef methods[] = {
     {NULL, NULL, 0, NULL},
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_reference_kernel", "Compiled joint references.", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__reference_kernel(void) {
-    import_array();
-    return PyModule_Create(&module);
-}
+L1ARM_MODULE(_reference_kernel, "Compiled joint references.", methods)
