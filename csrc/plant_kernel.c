@@ -20,12 +20,13 @@ static PyObject *call_view(PyObject *base, npy_intp nv, int single) {
     }
     npy_intp dims[1] = {nv};
     PyObject *view = PyArray_SimpleNewFromData(1, dims, NPY_DOUBLE, PyArray_DATA((PyArrayObject *)base));
-    if (view && PyArray_SetBaseObject((PyArrayObject *)view, base) < 0) {
+    if (!view)
+        return NULL;
+    Py_INCREF(base);  /* SetBaseObject steals a reference, also when it fails */
+    if (PyArray_SetBaseObject((PyArrayObject *)view, base) < 0) {
         Py_DECREF(view);
         return NULL;
     }
-    if (view)
-        Py_INCREF(base);  /* the reference SetBaseObject took */
     return view;
 }
 
