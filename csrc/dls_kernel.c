@@ -28,9 +28,14 @@ static int damped_pinv(const double *J, npy_intp m, npy_intp n, double lam, doub
             for (npy_intp j = 0; j < k; j++)
                 s -= L[i][j] * L[k][j];
             if (i == k) {
+                if (s != s) {  /* a non-finite Jacobian: NaN out, as numpy's solve gives (the run's divergence check acts) */
+                    for (npy_intp j = 0; j < n * m; j++)
+                        out[j] = NAN;
+                    return 0;
+                }
                 if (!(s > 0.0)) {
                     PyErr_SetString(PyExc_ValueError, "dls kernel: J J^T + lam^2 I is not positive definite "
-                                                      "(a non-finite Jacobian, or lam = 0 at a singular pose)");
+                                                      "(lam = 0 at a singular pose)");
                     return -1;
                 }
                 L[i][i] = sqrt(s);
@@ -113,10 +118,11 @@ static PyObject *velocity(PyObject *self, PyObject *const *args, Py_ssize_t narg
                  *home = qd ? l1arm_doubles(args[5], n, K, "q_home") : NULL;
     if (!home)
         return NULL;
-    double psi = PyFloat_AsDouble(args[6]), lam = PyFloat_AsDouble(args[7]), gain = PyFloat_AsDouble(args[8]),
-           cap = PyFloat_AsDouble(args[9]);
-    if (PyErr_Occurred())
-        return NULL;
+    double par[4];
+    for (int i = 0; i < 4; i++)
+        if ((par[i] = PyFloat_AsDouble(args[6 + i])) == -1.0 && PyErr_Occurred())
+            return NULL;
+    double psi = par[0], lam = par[1], gain = par[2], cap = par[3];
     double X[MAX_N * MAX_M], b[MAX_M];
     if (damped_pinv(J, m, n, lam, X) < 0)
         return NULL;

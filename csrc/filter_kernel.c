@@ -57,8 +57,11 @@ static PyObject *derivative(PyObject *self, PyObject *const *args, Py_ssize_t na
     arrays[0] = args[0], arrays[1] = args[3];
     if (same_size(arrays, 2, K, names, a, &N) < 0)
         return NULL;
-    double alpha = PyFloat_AsDouble(args[1]), omega = PyFloat_AsDouble(args[2]);
-    if (PyErr_Occurred())
+    double alpha = PyFloat_AsDouble(args[1]);
+    if (alpha == -1.0 && PyErr_Occurred())
+        return NULL;
+    double omega = PyFloat_AsDouble(args[2]);
+    if (omega == -1.0 && PyErr_Occurred())
         return NULL;
     PyObject *o[2];
     double *d[2];

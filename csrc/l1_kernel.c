@@ -123,7 +123,7 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
         if (free) {
             double kappa = gp * (rh * rh + 1.0);
             transition(p[P_ALPHA], kappa, dt, tr);
-            g = gp / kappa;
+            g = 1.0 / (rh * rh + 1.0);  /* = gp / kappa, and finite at gamma = 0 (kappa = 0: d_eta = 0) */
         }
         for (npy_intp j = 0; j < n; j++) {
             double rj = rb[j], theta = xb[TH * n + j], sigma = xb[SG * n + j];

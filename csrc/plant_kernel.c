@@ -64,8 +64,10 @@ static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     if ((has_K && !Kq) || (has_D && !Dv))
         return NULL;
     double h = PyFloat_AsDouble(args[9]);
+    if (h == -1.0 && PyErr_Occurred())
+        return NULL;
     long substeps = PyLong_AsLong(args[10]);
-    if (PyErr_Occurred())
+    if (substeps == -1 && PyErr_Occurred())
         return NULL;
     has_inv = args[11] != Py_None;
     const npy_int64 *inv = NULL;

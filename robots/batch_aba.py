@@ -41,6 +41,17 @@ class _Solver:
         self.data = self.pool.getData(0)
         self.gravity = None  # bytes of the gravity [m/s²] the models hold
 
+    def __getstate__(self) -> dict:
+        return {"pool": self.pool, "gravity": self.gravity}
+
+    def __setstate__(self, state: dict) -> None:
+        """A copy's models are references into its own copied pool (a copied list would be other models:
+        a later ``set_gravity`` would then miss the pool ``abaInParallel`` reads)."""
+        self.pool, self.gravity = state["pool"], state["gravity"]
+        self.models = [self.pool.getModel(i) for i in range(self.pool.size())]
+        self.model = self.models[0]
+        self.data = self.pool.getData(0)
+
     def set_gravity(self, g: np.ndarray) -> None:
         key = g.tobytes()
         if key != self.gravity:

@@ -117,3 +117,36 @@ def test_set_controller_takes_a_protocol_instance_and_refuses_anything_else():
         with pytest.raises(AppError, match=r"^controller: expected a controller type name or a BatchController "
                                            r"of 1 runs of 3 joints, got '(object|PDBatch)'$"):
             engine.set_controller(bad, np.zeros((1, engine.n)))
+
+
+class _LooseSource:
+    """A source whose references are what a user's own source might return: qd a list of rows, q̇d one
+    (n,) row shared by every run, q̈d the number 0 (the step's references, in those forms)."""
+
+    def __init__(self, source):
+        self.source = source
+
+    def __getattr__(self, name):
+        return getattr(self.source, name)
+
+    def reference(self, t, q, v):
+        qd, qd_dot, _ = self.source.reference(t, q, v)
+        return qd.tolist(), qd_dot[0].copy(), 0.0
+
+
+def test_a_source_may_return_lists_rows_and_numbers_as_numpy_would_broadcast_them():
+    """The engine's compiled arithmetic takes (B, n) float arrays; references of another type or shape go
+    through the same kernels as broadcast rows: the runs are bit for bit those of the source's own arrays."""
+    from app.sim.batch_run import tracking_source
+    from app.sim.build import load_scenario_robot
+    from app.sim.engine import BatchSimulation
+
+    scenarios = [load_scenario("step", ["duration=0.3", f"controller.gamma={g}"]) for g in (1e4, 1e5)]
+    robot = load_scenario_robot(scenarios[0])
+    plain = BatchSimulation(scenarios, robot, tracking_source(robot))
+    loose = BatchSimulation(scenarios, robot, tracking_source(robot))
+    loose.source = _LooseSource(loose.source)
+    for _ in range(300):
+        a, b = plain.step(), loose.step()
+    for name in ("q", "v", "u", "u_total", "r", "qd"):
+        np.testing.assert_array_equal(np.broadcast_to(b[name], a[name].shape), a[name], err_msg=name)

@@ -157,7 +157,7 @@ def test_two_classes_of_damping_and_gravity_match_their_runs():
     args[4] = np.where(odd[:, None], np.array([0.5, 0.0, 1.5]), 0.0)  # a_base
     for method, tol in (("loop", 0.0), ("parallel", 1e-12)):
         bp = _run_batch(robot, args, 30, method)
-        arm = robot.model.armature + (DT / 2) * bp._D
+        arm = robot.model.armature + (DT / 2) * bp._D_pin
         classes = bp._aba.partition(arm, bp._gravity)
         assert sorted(idx.tolist() for idx, _ in classes) == [[0, 2, 4], [1, 3, 5]]
         for b in range(B):

@@ -267,11 +267,11 @@ def test_the_generator_velocity_is_eq35_with_the_null_space_and_the_cap(n):
 
 
 def test_the_damped_least_squares_refuse_what_they_cannot_solve():
-    """λ = 0 at a singular pose and a non-finite Jacobian are ValueErrors, as is a Jacobian of 9 task rows."""
+    """λ = 0 at a singular pose and a Jacobian of 9 task rows are ValueErrors; a non-finite Jacobian gives
+    NaN (as numpy's solve did), which the run's divergence check then stops."""
     with pytest.raises(ValueError, match="not positive definite"):
         damped_pseudoinverse(np.zeros((3, 3)), 0.0)
-    with pytest.raises(ValueError, match="not positive definite"):
-        damped_pseudoinverse(np.full((3, 3), np.nan), 0.02)
+    assert np.isnan(damped_pseudoinverse(np.full((3, 3), np.nan), 0.02)).all()
     with pytest.raises(ValueError, match="1..8 rows"):
         damped_pseudoinverse(np.ones((9, 3)), 0.02)
 
@@ -307,3 +307,30 @@ def test_the_interaction_is_the_spring_its_joint_torque_and_the_measured_speed(a
         np.testing.assert_array_equal(F, want_F)
         np.testing.assert_allclose(tau, J.T @ want_F, rtol=1e-14, atol=1e-14 * np.abs(J.T @ want_F).max(initial=1.0))
         assert speed == pytest.approx(float(np.linalg.norm(J @ v)), rel=1e-14)
+
+
+def test_no_adaptation_at_zero_gain_keeps_the_estimates_and_stays_finite():
+    """Γ = 0 (allowed: no adaptation): θ̂ and σ̂ stay where they are, the predictor and C(s) stay finite."""
+    ctrl = L1Batch([ControllerConfig(gamma=0.0)], 3, DT)
+    ctrl.x[0, TH], ctrl.x[0, SG] = 0.3, -0.2
+    for _ in range(50):
+        ctrl.step(np.array([[0.1, -0.2, 0.3]]))
+    assert np.isfinite(ctrl.x).all()
+    np.testing.assert_array_equal(ctrl.x[0, TH], 0.3)
+    np.testing.assert_array_equal(ctrl.x[0, SG], -0.2)
+
+
+def test_a_copied_batch_plant_follows_a_new_base_acceleration_as_the_original():
+    """A deep copy of a batched plant (abaInParallel's pools) stepped alike after a base-acceleration change
+    stays bit for bit with the original: the copy's models are its own pool's."""
+    robot = load_robot("panda")
+    B = 3
+    plant = BatchPlant(robot, np.tile(robot.home, (B, 1)), method="auto")
+    tau = np.zeros((B, robot.nv))
+    plant.step(0.001, tau, tau, substeps=2)
+    twin = copy.deepcopy(plant)
+    for p in (plant, twin):
+        p.set_base_acceleration(np.array([0.5, 0.0, 1.5]))
+        for _ in range(3):
+            p.step(0.001, tau, tau, substeps=2)
+    np.testing.assert_array_equal(plant.q, twin.q)

@@ -98,7 +98,8 @@ class CommandFollowingTask:
             if not self._supervising:  # the supervisor takes over in static positioning
                 self._supervising = True
                 self._enter_static(q_meas)
-            force_meas = math.hypot(*self.estimator.filtered_force.tolist())  # |F_f| [N]
+            fx, fy, fz = self.estimator.filtered_force.tolist()
+            force_meas = math.sqrt(fx * fx + fy * fy + fz * fz)  # |F_f| [N] (NaN stays NaN)
             if self.supervisor.update(t, force_meas, self._ee_speed):
                 if self.supervisor.mode == STATIC:
                     self._enter_static(q_meas)

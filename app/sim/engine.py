@@ -202,8 +202,11 @@ class BatchSimulation:
         lam, g = self._lam2, self._g2  # g: the servo gain (A_m unless the controller says otherwise)
         # r = (v_meas − q̇d) + Λ (q − qd), and whether every run is within the smallest bound with v finite
         try:
+            if qd_ddot.__class__ is not np.ndarray or qd_ddot.shape != q.shape:
+                raise ValueError("qd_ddot")
             r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
-        except ValueError:  # a source's reference of another shape or layout (e.g. one (n,) row): (B, n) rows
+        except (TypeError, ValueError):  # a source's reference of another type, shape or layout (a list, one (n,)
+            # row, a number): every operand as C-contiguous (B, n) rows, as numpy's arithmetic would broadcast them
             q, v_meas, v, qd, qd_dot, qd_ddot = _rows((self.B, n), q, v_meas, v, qd, qd_dot, qd_ddot)
             r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
         if not inside:
@@ -237,8 +240,10 @@ class BatchSimulation:
         try:
             u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
                                                               qd_dot, qd_ddot, noise)
-        except ValueError:  # a controller's command that is a view (another law's): (B, n) rows
-            u, u_applied, rate_applied = _rows((self.B, n), u, u_applied, rate_applied)
+        except (TypeError, ValueError):  # a controller's command that is a view or a row (another law's): (B, n) rows
+            u, u_applied, rate_applied, qd, qd_dot, qd_ddot = _rows((self.B, n), u, u_applied, rate_applied, qd,
+                                                                    qd_dot, qd_ddot)
+            noise = None if noise is None else _rows((self.B, n), noise)[0]
             u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
                                                               qd_dot, qd_ddot, noise)
         if self._any_total:  # the sampled u_T, held over each period
