@@ -55,10 +55,14 @@ def pick(page, label: str, option: str) -> None:
 
 
 def fill_slider(page, label: str, value: str) -> None:
-    """Type ``value`` into the number box of the slider labelled ``label`` (sets the server value exactly)."""
+    """Type ``value`` into the number box of the slider labelled ``label`` as a user does — select its text,
+    then key by key, then Enter — which sets the server value exactly. (Playwright's ``fill`` inserts the
+    whole text at once, which Mantine's number box can turn into "-0" for "-2" once the server has set the
+    slider's value: measured, the rewind slider's second use in a page.)"""
     el_id = page.locator("label", has_text=label).first.get_attribute("for")
     box = page.locator(f'[id="{el_id}"]').locator("xpath=..").locator("input.mantine-NumberInput-input")
-    box.fill(value)
+    box.select_text()
+    box.press_sequentially(value)
     box.press("Enter")
 
 
