@@ -9,7 +9,7 @@ import pytest
 
 from app.dashboard.app import DashboardApp
 from app.dashboard.settings import Settings
-from tests.browser_session import ARTIFACTS, MARKS, browser_on, page_pixel
+from tests.browser_session import ARTIFACTS, MARKS, browser_on, fill_slider, page_pixel
 from tests.margin_stubs import cheap_job
 from tests.viser_client import free_port, wait_for
 
@@ -69,19 +69,12 @@ def test_shown_time_stays_within_a_second_of_the_simulation(browser_page):
     assert worst < 1.0, worst
 
 
-def _fill_slider(page, label: str, value: str) -> None:
-    el_id = page.locator("label", has_text=label).first.get_attribute("for")
-    box = page.locator(f'[id="{el_id}"]').locator("xpath=..").locator("input.mantine-NumberInput-input")
-    box.fill(value)
-    box.press("Enter")
-
-
 def test_gamma_slider_changes_controller_gamma(browser_page):
     """Typing 6 into the log10 Γ slider's box sets the running controller's Γ to 1e6."""
     app, page = browser_page
-    _fill_slider(page, "log10 Γ", "6")
+    fill_slider(page, "log10 Γ", "6")
     assert wait_for(lambda: app.loop.sim.config.gamma == pytest.approx(1e6), timeout=10)
-    _fill_slider(page, "log10 Γ", "5")
+    fill_slider(page, "log10 Γ", "5")
     assert wait_for(lambda: app.loop.sim.config.gamma == pytest.approx(1e5), timeout=10)
 
 
