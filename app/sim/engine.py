@@ -201,12 +201,14 @@ class BatchSimulation:
         qd, qd_dot, qd_ddot = source.reference(t, q, v_meas)
         lam, g = self._lam2, self._g2  # g: the servo gain (A_m unless the controller says otherwise)
         # r = (v_meas − q̇d) + Λ (q − qd), and whether every run is within the smallest bound with v finite
-        try:
-            if qd_ddot.__class__ is not np.ndarray or qd_ddot.shape != q.shape:
-                raise ValueError("qd_ddot")
-            r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
-        except (TypeError, ValueError):  # a source's reference of another type, shape or layout (a list, one (n,)
-            # row, a number): every operand as C-contiguous (B, n) rows, as numpy's arithmetic would broadcast them
+        r = None
+        if qd_ddot.__class__ is np.ndarray and qd_ddot.shape == q.shape:
+            try:
+                r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
+            except (TypeError, ValueError):
+                pass
+        if r is None:  # a source's reference of another type, shape or layout (a list, one (n,) row, a number):
+            # every operand as C-contiguous (B, n) rows, as numpy's arithmetic would broadcast them
             q, v_meas, v, qd, qd_dot, qd_ddot = _rows((self.B, n), q, v_meas, v, qd, qd_dot, qd_ddot)
             r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
         if not inside:
