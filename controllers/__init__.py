@@ -2,6 +2,7 @@
 
 from .errors import ControllerError, InvalidParameter
 from .filters import FilteredDerivative, FirstOrderLowPass, SecondOrderLowPass, zoh_discretize
+from .kernel_operands import operand
 from .controller_config import CONTROLLER_TYPES, MODEL_BASED, REGRESSORS, ControllerConfig
 from .model_gains import ComputedTorqueGains, SlotineLiGains
 from .dynamics_model import DynamicsModel, JointState
@@ -19,6 +20,7 @@ from .command import ReferenceGenerator, WristEstimator, damped_pseudoinverse
 from .switching import FOLLOW, STATIC, Supervisor, Switch
 
 __all__ = [
+    "operand",
     "FOLLOW", "STATIC", "ReferenceGenerator", "damped_pseudoinverse", "Supervisor", "Switch", "WristEstimator",
     "CONTROLLER_TYPES", "REGRESSORS", "ConstantReference", "ControllerError", "FilteredDerivative",
     "FirstOrderLowPass", "InvalidParameter", "ControllerConfig", "SecondOrderLowPass", "projection",

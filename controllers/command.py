@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _dls_kernel
 from .errors import InvalidParameter, check_positive
+from .kernel_operands import operand
 from .filters import FilteredDerivative, FirstOrderLowPass
 
 
@@ -32,7 +33,7 @@ def damped_pseudoinverse(J: np.ndarray, damping: float) -> np.ndarray:
     """J⁺ = Jᵀ (J Jᵀ + λ² I)⁻¹: J⁺ b minimises |J x − b|² + λ² |x|², finite at singular J and for
     any b (an unreachable target only stretches the arm). J is (m, n), m ≤ 8 task rows (csrc/dls_kernel.c:
     J Jᵀ + λ² I by Cholesky; a 3 × 3 ``np.linalg.solve`` costs more than the rest of a period's IK)."""
-    return _dls_kernel.pinv(np.ascontiguousarray(J, dtype=float), float(damping))
+    return _dls_kernel.pinv(operand(J), float(damping))
 
 
 class WristEstimator:
@@ -109,11 +110,13 @@ class ReferenceGenerator:
     def velocity(self, qd: np.ndarray, p_target: np.ndarray, p_target_dot: np.ndarray) -> np.ndarray:
         """q̇d solving J(qd) q̇d = ṗ − Ψ h by damped least squares (+ null-space pull for n > 3)."""
         p, J = self.kinematics.ee_position_and_jacobian(qd)
-        c = np.ascontiguousarray
         # J⁺ (ṗ − Ψ (p − p_target)) + (I − J⁺ J) k (q_home − qd), capped at max_joint_speed (csrc/dls_kernel.c)
-        return _dls_kernel.velocity(c(J, dtype=float), c(p, dtype=float), c(p_target, dtype=float),
-                                    c(p_target_dot, dtype=float), c(qd, dtype=float), self.q_home, self.psi,
-                                    self.damping, self.nullspace_gain if self.n > 3 else 0.0, self.max_joint_speed)
+        vectors = [J, p, p_target, p_target_dot, qd]
+        gains = (self.q_home, self.psi, self.damping, self.nullspace_gain if self.n > 3 else 0.0, self.max_joint_speed)
+        try:
+            return _dls_kernel.velocity(*vectors, *gains)
+        except (TypeError, ValueError):  # an argument not a float64 C-contiguous array (another kinematics'): made so
+            return _dls_kernel.velocity(*map(operand, vectors), *gains)
 
     def update(self, p_target: np.ndarray, p_target_dot: np.ndarray):
         """Reference now -> (qd, q̇d, q̈d); then qd advances by dt (explicit Euler: Ψ dt = 0.005).

@@ -12,6 +12,7 @@ from scipy.linalg import expm
 
 from . import _filter_kernel
 from .errors import check_positive
+from .kernel_operands import operand
 
 
 def zoh_discretize(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -90,11 +91,8 @@ class FirstOrderLowPass:
         return self._y.copy()
 
     def update(self, u) -> np.ndarray:
-        """y ← y + α (u − y) (csrc/filter_kernel.c); returns the new output (a copy)."""
-        try:
-            self._y, out = _filter_kernel.lowpass(self._y, self._alpha, u)
-        except (TypeError, ValueError):  # not a float64 array of y's size: as numpy would broadcast it
-            self._y, out = _filter_kernel.lowpass(self._y, self._alpha, _like(u, self._y))
+        """y ← y + α (u − y); returns the new output (a copy)."""
+        _, self._y, out = _first_order(self._y, self._alpha, self.bandwidth, u)
         return out
 
 
@@ -108,15 +106,15 @@ class FilteredDerivative:
         self._lp.reset(x0)
 
     def update(self, x) -> np.ndarray:
-        """ω (x − z), then z ← z + α (x − z) (csrc/filter_kernel.c)."""
+        """ω (x − z), then z ← z + α (x − z)."""
         lp = self._lp
-        try:
-            derivative, lp._y = _filter_kernel.derivative(lp._y, lp._alpha, lp.bandwidth, x)
-        except (TypeError, ValueError):
-            derivative, lp._y = _filter_kernel.derivative(lp._y, lp._alpha, lp.bandwidth, _like(x, lp._y))
+        derivative, lp._y, _ = _first_order(lp._y, lp._alpha, lp.bandwidth, x)
         return derivative
 
 
-def _like(x, y: np.ndarray) -> np.ndarray:
-    """x as a C-contiguous float64 array of y's shape (broadcast as numpy's arithmetic would)."""
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), y.shape))
+def _first_order(y: np.ndarray, alpha: float, omega: float, x):
+    """(ω (x − y), y + α (x − y), a copy of it): one sample of ω / (s + ω) (csrc/filter_kernel.c)."""
+    try:
+        return _filter_kernel.step(y, alpha, omega, x)
+    except (TypeError, ValueError):  # x not a float64 array of y's size: as numpy would broadcast it
+        return _filter_kernel.step(y, alpha, omega, operand(x, y.shape))

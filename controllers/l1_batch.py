@@ -27,6 +27,7 @@ from .batch_controller import check_rows
 from .errors import InvalidParameter
 from .filters import SecondOrderLowPass
 from .controller_config import ControllerConfig
+from .kernel_operands import operand
 
 # rows of the stacked state x = [r̂; θ̂; σ̂; u; u̇] that the closed-form map acts on
 R, TH, SG, U, UD = range(5)
@@ -103,7 +104,7 @@ class L1Batch:
         try:
             return _l1_kernel.eta(self.x, self.rho)
         except (TypeError, ValueError):  # a state not float64 C-contiguous (written from outside): made so
-            return _l1_kernel.eta(np.ascontiguousarray(self.x, dtype=float), np.ascontiguousarray(self.rho, dtype=float))
+            return _l1_kernel.eta(operand(self.x), operand(self.rho))
 
     def servo_gains(self) -> np.ndarray:
         """A_m per run: u_T = u + A_m r, the A_m r part closed continuously by the plant."""
@@ -130,9 +131,8 @@ class L1Batch:
             self.x, self.rho, self.r_tilde, u, u_dot = _l1_kernel.step(self._par, self.x, self.rho, self.r_tilde, r,
                                                                        u_pred, active, self.dt)
         except (TypeError, ValueError):  # an operand not float64 C-contiguous: made so, then checked by the kernel
-            c = np.ascontiguousarray
             self.x, self.rho, self.r_tilde, u, u_dot = _l1_kernel.step(
-                self._par, c(self.x, dtype=float), c(self.rho, dtype=float), c(self.r_tilde, dtype=float),
-                c(r, dtype=float), None if u_pred is None else c(u_pred, dtype=float),
-                None if active is None else c(active, dtype=bool), self.dt)
+                self._par, operand(self.x), operand(self.rho), operand(self.r_tilde), operand(r),
+                None if u_pred is None else operand(u_pred),
+                None if active is None else np.ascontiguousarray(active, dtype=bool), self.dt)
         return u, u_dot

@@ -88,8 +88,8 @@ static PyObject *pinv(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     }
     if (jacobian_of(args[0], K, &m, &n, &J) < 0)
         return NULL;
-    double lam = PyFloat_AsDouble(args[1]);
-    if (lam == -1.0 && PyErr_Occurred())
+    double lam;
+    if (l1arm_scalars(args, 1, 1, &lam) < 0)
         return NULL;
     npy_intp dims[2] = {n, m};
     PyObject *out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
@@ -119,9 +119,8 @@ static PyObject *velocity(PyObject *self, PyObject *const *args, Py_ssize_t narg
     if (!home)
         return NULL;
     double par[4];
-    for (int i = 0; i < 4; i++)
-        if ((par[i] = PyFloat_AsDouble(args[6 + i])) == -1.0 && PyErr_Occurred())
-            return NULL;
+    if (l1arm_scalars(args, 6, 4, par) < 0)
+        return NULL;
     double psi = par[0], lam = par[1], gain = par[2], cap = par[3];
     double X[MAX_N * MAX_M], b[MAX_M];
     if (damped_pinv(J, m, n, lam, X) < 0)

@@ -25,9 +25,9 @@ static PyObject *interaction(PyObject *self, PyObject *const *args, Py_ssize_t n
                  *pe = pw ? l1arm_doubles(args[2], 3, K, "p_ee") : NULL, *v = pe ? l1arm_doubles(args[3], n, K, "v") : NULL;
     if (!v)
         return NULL;
-    double k = PyFloat_AsDouble(args[4]);
-    int attached = PyObject_IsTrue(args[5]);
-    if ((k == -1.0 && PyErr_Occurred()) || attached < 0)
+    double k;
+    int attached = l1arm_scalars(args, 4, 1, &k) < 0 ? -1 : PyObject_IsTrue(args[5]);
+    if (attached < 0)
         return NULL;
     npy_intp d3[1] = {3}, dn[1] = {n};
     PyObject *F_obj = PyArray_SimpleNew(1, d3, NPY_DOUBLE), *tau_obj = PyArray_SimpleNew(1, dn, NPY_DOUBLE);

@@ -84,8 +84,8 @@ static PyObject *step(PyObject *self, PyObject *const *args, Py_ssize_t nargs) {
     const npy_bool *active = l1arm_optional_mask(args[6], B, K, "active", &has_active);
     if (has_active && !active)
         return NULL;
-    double dt = PyFloat_AsDouble(args[7]);
-    if (dt == -1.0 && PyErr_Occurred())
+    double dt;
+    if (l1arm_scalars(args, 7, 1, &dt) < 0)
         return NULL;
 
     PyObject *x_new = l1arm_empty_like(x_obj), *rho_new = l1arm_empty_like(args[2]),

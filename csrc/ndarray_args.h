@@ -67,6 +67,14 @@ static inline PyObject *l1arm_empty_like(PyObject *like) {
     return PyArray_SimpleNew(PyArray_NDIM(a), PyArray_DIMS(a), NPY_DOUBLE);
 }
 
+/* The scalars args[first], args[first + 1], ... (count of them) as doubles into out[]; 0, or -1 with the error set. */
+static inline int l1arm_scalars(PyObject *const *args, Py_ssize_t first, int count, double *out) {
+    for (int i = 0; i < count; i++)
+        if ((out[i] = PyFloat_AsDouble(args[first + i])) == -1.0 && PyErr_Occurred())
+            return -1;
+    return 0;
+}
+
 /* The max of a and b that propagates NaN (numpy.maximum's rule). */
 static inline double l1arm_max(double a, double b) {
     return (a >= b || a != a) ? a : b;

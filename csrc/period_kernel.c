@@ -21,8 +21,8 @@ static PyObject *errors(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     if (N < 0)
         return NULL;
     const double *q = a[0], *vm = a[1], *v = a[2], *qd = a[3], *qdd = a[4], *lam = a[5];
-    double bound = PyFloat_AsDouble(args[6]);
-    if (bound == -1.0 && PyErr_Occurred())
+    double bound;
+    if (l1arm_scalars(args, 6, 1, &bound) < 0)
         return NULL;
     PyObject *o[1];
     double *r, err = 0.0, v_sum = 0.0;

@@ -63,8 +63,8 @@ static PyObject *period(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const double *Dv = (has_K && !Kq) ? NULL : l1arm_optional_doubles(args[8], N, K, "damping", &has_D);
     if ((has_K && !Kq) || (has_D && !Dv))
         return NULL;
-    double h = PyFloat_AsDouble(args[9]);
-    if (h == -1.0 && PyErr_Occurred())
+    double h;
+    if (l1arm_scalars(args, 9, 1, &h) < 0)
         return NULL;
     long substeps = PyLong_AsLong(args[10]);
     if (substeps == -1 && PyErr_Occurred())

@@ -14,8 +14,8 @@ static PyObject *sinusoid(PyObject *self, PyObject *const *args, Py_ssize_t narg
     npy_intp N = l1arm_row_args(args, nargs, 7, 6, names, a, K);
     if (N < 0)
         return NULL;
-    double t = PyFloat_AsDouble(args[6]);
-    if (t == -1.0 && PyErr_Occurred())
+    double t;
+    if (l1arm_scalars(args, 6, 1, &t) < 0)
         return NULL;
     PyObject *o[3];
     double *d[3];

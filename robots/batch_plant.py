@@ -64,7 +64,8 @@ class BatchPlant:
         self._plan_key = None
         self._shape = (self.batch_size, nv)
         self._frozen = np.zeros(self.batch_size, dtype=bool)
-        self._reorder = not np.array_equal(robot.pin_index, np.arange(nv))  # Pinocchio's order differs
+        # the public index of each Pinocchio joint, for the dynamics' call (None: the orders agree)
+        self._inverse = None if np.array_equal(robot.pin_index, np.arange(nv)) else robot.inverse_index
         self.set_servo(0.0, 0.0)
         self.reset(q, v0)
 
@@ -273,21 +274,20 @@ class BatchPlant:
         ext = self._tau_ext_public if self._has_ext else None
         K = self._K if self._has_K else None
         D = self._D if self._has_D else None
-        inverse = self.robot.inverse_index if self._reorder else None
         if rows is None:
             # new arrays: the plant never writes to a state it has handed out (``state``)
             try:
-                out = _plant_kernel.period(solve, prefix, self._q, self._v, ff, rate, ext, K, D, h, substeps, inverse,
+                out = _plant_kernel.period(solve, prefix, self._q, self._v, ff, rate, ext, K, D, h, substeps, self._inverse,
                                            single)
             except ValueError:  # a torque that is not C-contiguous (a view): made so, then read
                 out = _plant_kernel.period(solve, prefix, self._q, self._v, _c(ff), _c(rate), ext, K, D, h, substeps,
-                                           inverse, single)
+                                           self._inverse, single)
             self._q, self._v, self._a = out
             self._elapsed += dt
             return
         q, v, a = _plant_kernel.period(solve, prefix, *(None if x is None else _c(x[rows]) for x in
                                                         (self._q, self._v, ff, rate, ext, K, D)),
-                                       h, substeps, inverse, single)
+                                       h, substeps, self._inverse, single)
         q_all, v_all, a_all = self._q.copy(), self._v.copy(), self._a.copy()
         q_all[rows], v_all[rows], a_all[rows] = q, v, a
         self._set(q_all, v_all, a_all)

@@ -126,9 +126,9 @@ class Robot:
         return np.array(x_pin, dtype=float) if self._identity else np.asarray(x_pin, dtype=float).take(self.pin_index, axis=-1)
 
     def matrix_to_public(self, m_pin: np.ndarray) -> np.ndarray:
-        """Reorder a (..., nv) x (nv) matrix's joint columns (and rows when square in joints)."""
+        """Reorder a (..., nv) x (nv) matrix's joint columns (and rows when square in joints); a new C-ordered array."""
         if self._identity:
-            return np.array(m_pin)
+            return np.array(m_pin, order="C")
         return np.asarray(m_pin).take(self.pin_index, axis=-1)
 
     def limits(self) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import AppError, quoted
-from controllers import FOLLOW, STATIC, ConstantReference, ReferenceGenerator, Supervisor, WristEstimator
+from controllers import FOLLOW, STATIC, ConstantReference, ReferenceGenerator, Supervisor, WristEstimator, operand
 from robots import Kinematics, Robot
 
 from . import _interaction_kernel
@@ -87,10 +87,12 @@ class CommandFollowingTask:
             self._capture_wrist = False
         p_wrist = self.wrist_position(t)
         # the spring F = k (p_wrist − p_ee) while attached, its joint torque Jᵀ F and |J v| (csrc/interaction_kernel.c)
-        c = np.ascontiguousarray
-        self._force, self._tau_ext, self._ee_speed = _interaction_kernel.interaction(
-            c(J, dtype=float), c(p_wrist, dtype=float), c(p_ee, dtype=float), c(v_meas, dtype=float), self.stiffness,
-            attached)
+        vectors = [J, p_wrist, p_ee, v_meas]
+        try:
+            self._force, self._tau_ext, self._ee_speed = _interaction_kernel.interaction(*vectors, self.stiffness, attached)
+        except (TypeError, ValueError):  # an array not float64 C-contiguous (another kinematics'): made so
+            self._force, self._tau_ext, self._ee_speed = _interaction_kernel.interaction(
+                *map(operand, vectors), self.stiffness, attached)
         p_hat, p_hat_dot = self.estimator.update(q_meas, self._force)
         if t < self.scenario.switching.start - 1e-12:
             ref = self._init_reference(t)

@@ -22,7 +22,7 @@ import numpy as np
 
 from app.config import Scenario
 from app.errors import AppError, quoted
-from controllers import BatchController, JointState, make_batch_controller
+from controllers import BatchController, JointState, make_batch_controller, operand
 from robots import BatchPlant, RigidBodyDynamics, Robot, RobotError
 
 from . import _period_kernel
@@ -31,10 +31,6 @@ from .build import initial_q, resolve_joint_spec, robot_key
 from .divergence import DivergenceMonitor
 
 
-
-def _rows(shape: tuple, *arrays) -> list[np.ndarray]:
-    """Each array as a C-contiguous float (B, n) array (what the period kernel reads), broadcast if it is one row."""
-    return [np.ascontiguousarray(np.broadcast_to(a, shape), dtype=float) for a in arrays]
 
 
 def batch_key(scenario: Scenario) -> tuple:
@@ -209,7 +205,7 @@ class BatchSimulation:
                 pass
         if r is None:  # a source's reference of another type, shape or layout (a list, one (n,) row, a number):
             # every operand as C-contiguous (B, n) rows, as numpy's arithmetic would broadcast them
-            q, v_meas, v, qd, qd_dot, qd_ddot = _rows((self.B, n), q, v_meas, v, qd, qd_dot, qd_ddot)
+            q, v_meas, v, qd, qd_dot, qd_ddot = (operand(a, (self.B, n)) for a in (q, v_meas, v, qd, qd_dot, qd_ddot))
             r, inside = _period_kernel.errors(q, v_meas, v, qd, qd_dot, lam, self._bound_min)
         if not inside:
             self._check_divergence(q - qd, v)
@@ -243,9 +239,9 @@ class BatchSimulation:
             u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
                                                               qd_dot, qd_ddot, noise)
         except (TypeError, ValueError):  # a controller's command that is a view or a row (another law's): (B, n) rows
-            u, u_applied, rate_applied, qd, qd_dot, qd_ddot = _rows((self.B, n), u, u_applied, rate_applied, qd,
-                                                                    qd_dot, qd_ddot)
-            noise = None if noise is None else _rows((self.B, n), noise)[0]
+            u, u_applied, rate_applied, qd, qd_dot, qd_ddot = (operand(a, (self.B, n)) for a in
+                                                               (u, u_applied, rate_applied, qd, qd_dot, qd_ddot))
+            noise = None if noise is None else operand(noise, (self.B, n))
             u_total, ff, ff_rate = _period_kernel.feedforward(u, u_applied, rate_applied, r, g, self._neg_g2, lam, qd,
                                                               qd_dot, qd_ddot, noise)
         if self._any_total:  # the sampled u_T, held over each period
