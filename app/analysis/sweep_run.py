@@ -10,11 +10,7 @@ processes (``ProcessPoolExecutor``, spawned: the parent may run a progress threa
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
-import signal
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Callable, Iterable
@@ -25,7 +21,7 @@ from app.sim import group_batches
 from app.sim.batch_run import run_group
 
 from .critical_search import POINTS, bracket_search
-from .parent_guard import die_with_parent
+from .process_pool import run_in_processes
 from .summary import finite_or_none, summarize
 from .sweep_margins import MARGIN_METRICS, margin_metrics
 from .sweep_spec import Cell, CriticalDelaySpec, SweepSpec
@@ -132,21 +128,10 @@ def execute(spec: SweepSpec, cells: list[Cell], units: Iterable[Unit], workers: 
         for unit in units:
             on_done(run_unit(*_unit_args(spec, cells, unit)))
         return
-    pool = ProcessPoolExecutor(min(workers, len(units)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=worker_init, initargs=(os.getpid(),))
     try:
-        pending = {pool.submit(run_unit, *_unit_args(spec, cells, u)) for u in units}
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
-                on_done(future.result())
+        run_in_processes([(run_unit, _unit_args(spec, cells, u)) for u in units], workers, lambda _, r: on_done(r))
     except BrokenProcessPool:
-        _stop_workers(pool)
         raise WorkerDied() from None
-    except BaseException:  # Ctrl-C, SIGTERM or a failing unit: nothing queued starts, the running units stop
-        _stop_workers(pool)
-        raise
-    pool.shutdown()
 
 
 class WorkerDied(AppError):
@@ -154,17 +139,3 @@ class WorkerDied(AppError):
         super().__init__("a worker process died (killed, or out of memory); every batch finished before is "
                          "written whole: run the same command with --resume to continue")
 
-
-def worker_init(parent_pid: int) -> None:
-    """In a worker: Ctrl-C is the parent's to handle (it stops the workers and keeps what finished), and
-    the worker ends with its parent, however the parent ends (``die_with_parent``)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    die_with_parent(parent_pid)
-
-
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
-    # concurrent.futures has no public way to stop a running call before Python 3.14's
-    # terminate_workers(); the pool's own processes are ended by their handles, then it is shut down
-    for process in list(getattr(pool, "_processes", {}).values()):
-        process.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)

@@ -28,7 +28,7 @@ from app.outputs.atomic import check_out_dir, write_text_atomic
 from app.outputs.margin_figures import margin_vs_gamma_figure, ratchet_figure
 from app.outputs.paper_numbers import PAPER
 
-from .reproduce_margins_runs import SEARCH_HIGH_S, cases, ms, run_jobs, section_jobs
+from .reproduce_margins_runs import SEARCH_HIGH_S, case_label, cases, ms, run_jobs, section_jobs
 
 HORIZONS = (30.0, 60.0, 120.0)
 OMEGAS = (8.0, 12.0, 20.0)
@@ -175,8 +175,8 @@ def figure_panels(res: dict, omegas, gammas, horizons) -> dict:
     panels = {"static hold (step target)": {}, "sinusoid": {}}
     step, sinus = searched(res, "step"), searched(res, "sinusoid")
     for w in omegas:
-        labels = [f"l1, ωc = {w:g}, Γ = {g:.0e}" for g in gammas]
-        ref = f"reference system, ωc = {w:g}"
+        labels = [case_label(w, g) for g in gammas]
+        ref = case_label(w)
         lin = res.get("linear", {})
         s = {"linear, 1 ms": [value(lin[lb]["1ms"], "margin") for lb in labels],
              "linear, 0.25 ms": [value(lin[lb]["fine"], "margin") for lb in labels],

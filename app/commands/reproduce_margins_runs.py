@@ -15,34 +15,37 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import multiprocessing
-import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from app.analysis.critical_search import bracket_searches, with_delay
-from app.analysis.delay_search_args import DelaySearchArgs
+from app.analysis.delay_search_args import DEFAULT_HIGH_S, DEFAULT_RESOLUTION_S, DelaySearchArgs
+from app.analysis.linear_margin.engine_state import get_rho
 from app.analysis.linear_margin.margin import compute_margin
-from app.analysis.sweep_run import worker_init
+from app.analysis.process_pool import run_in_processes
 from app.config import load_scenario
 from app.errors import AppError
 from app.sim.simulation import Simulation
 
-SEARCH_RESOLUTION_S, SEARCH_HIGH_S = 0.001, 0.5
+SEARCH_RESOLUTION_S, SEARCH_HIGH_S = DEFAULT_RESOLUTION_S, DEFAULT_HIGH_S
 SEARCH_POINTS = 4  # delays per case and round: 4 rounds of 4 (16 runs) instead of 3 of 16 (48); the cases fill the batch
 DRAG_DELAYS_S = (0.150, 0.154, 0.156)  # [s] around the dashboard's 20 s search of the drag task (154 ms)
+
+
+def case_label(omega_c: float, gamma: float | None = None) -> str:
+    """A case's label (its key in the results): L1 at (ωc, Γ), or the reference system at ωc (``gamma`` None)."""
+    return f"reference system, ωc = {omega_c:g}" if gamma is None else f"l1, ωc = {omega_c:g}, Γ = {gamma:.0e}"
 
 
 def cases(omegas, gammas) -> list[tuple[str, list[str]]]:
     """(label, --set overrides) of every case: L1 over ωc × Γ, then the reference system per ωc."""
     out = []
     for w in omegas:
-        out += [(f"l1, ωc = {w:g}, Γ = {g:.0e}", [f"controller.omega_c={w}", f"controller.gamma={g}"]) for g in gammas]
-        out.append((f"reference system, ωc = {w:g}", [f"controller.omega_c={w}", "controller.type=reference-system"]))
+        out += [(case_label(w, g), [f"controller.omega_c={w}", f"controller.gamma={g}"]) for g in gammas]
+        out.append((case_label(w), [f"controller.omega_c={w}", "controller.type=reference-system"]))
     return out
 
 
@@ -82,7 +85,7 @@ def ratchet_job(delay_s: float, duration: float = 60.0, every: int = 50) -> dict
     while sim.t < duration - 1e-9 and sim.step() is not None:
         if sim.k % every == 0:
             t.append(sim.t)
-            rho.append(float(sim.engine.controller.rho[0]))
+            rho.append(get_rho(sim.engine, 0))
     end = f"diverged at {sim.t:.1f} s" if sim.status != "ok" else f"bounded to {duration:g} s"
     return {"ratchet": {"t": t, "rho": rho, "end": end, "delay": delay_s}}
 
@@ -100,7 +103,7 @@ def drag_job(delays_s: tuple, settle_s: float = 3.5) -> dict:
         sim = Simulation(with_delay(sc, d, settle_s))
         while sim.t < settle_s - 1e-9 and sim.step() is not None:
             pass
-        rho = float(sim.engine.controller.rho[0])
+        rho = get_rho(sim.engine, 0)
         rows.append([d, rho, compute_margin(sc, "linear", rho=rho).margin])
     return {"drag": {"margin": base.margin, "rho": base.rho, "rows": rows}}
 
@@ -163,20 +166,7 @@ def run_jobs(jobs: list[tuple], workers: int, progress: Callable[[str], None] = 
         for i, (fn, *args) in enumerate(jobs):
             done(i, fn(*args))
         return out
-    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=worker_init,
-                               initargs=(os.getpid(),))
-    try:
-        pending = {pool.submit(fn, *args): i for i, (fn, *args) in enumerate(jobs)}
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for future in finished:
-                done(pending.pop(future), future.result())
-    except BaseException:
-        for process in list(getattr(pool, "_processes", {}).values()):  # (as sweep_run's _stop_workers)
-            process.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown()
+    run_in_processes([(fn, tuple(args)) for fn, *args in jobs], workers, done)
     return out
 
 
