@@ -31,15 +31,23 @@ def _machine_share() -> float:
         return 1.0
 
 
-def load_stretch(max_stretch: float = 16.0) -> float:
+MAX_STRETCH = 16.0  # a wait is stretched at most this many times (a hang still fails)
+
+
+def _counted(share: float, max_stretch: float) -> float:
+    """The share a wall second counts for: the machine's, within [1 / max_stretch, 1]."""
+    return max(1.0 / max_stretch, min(1.0, share))
+
+
+def load_stretch(max_stretch: float = MAX_STRETCH) -> float:
     """How many wall seconds one second of expected CPU takes on this machine now (1 when quiet, ≤ ``max_stretch``)."""
-    return 1.0 / max(1.0 / max_stretch, _machine_share())
+    return 1.0 / _counted(_machine_share(), max_stretch)
 
 
 class LoadScaledDeadline:
     """``budget_s`` seconds of expected CPU, spent as wall time passes × the machine's share at each check."""
 
-    def __init__(self, budget_s: float, max_stretch: float = 16.0, clock: Callable[[], float] = time.monotonic,
+    def __init__(self, budget_s: float, max_stretch: float = MAX_STRETCH, clock: Callable[[], float] = time.monotonic,
                  share: Callable[[], float] = _machine_share):
         if not budget_s >= 0.0:
             raise AppError(f"LoadScaledDeadline: expected a budget ≥ 0 s, got {budget_s!r}")
@@ -47,7 +55,7 @@ class LoadScaledDeadline:
             raise AppError(f"LoadScaledDeadline: expected max_stretch ≥ 1, got {max_stretch!r}")
         self.budget_s = float(budget_s)
         self._clock, self._share = clock, share
-        self._floor = 1.0 / max_stretch
+        self._max_stretch = float(max_stretch)
         self._last = clock()
         self.spent_s = 0.0  # [s] of expected CPU
         self.wall_s = 0.0  # [s] of wall time since the start
@@ -58,7 +66,7 @@ class LoadScaledDeadline:
         step = max(0.0, now - self._last)
         self._last = now
         self.wall_s += step
-        self.spent_s += step * max(self._floor, min(1.0, self._share()))
+        self.spent_s += step * _counted(self._share(), self._max_stretch)
         return self.spent_s >= self.budget_s
 
 
