@@ -82,12 +82,10 @@ def _search(scenario: Scenario, args: DelaySearchArgs, points: int):
     return DelaySearch(CriticalDelay(lo_s, lo_s, high if hi == top else hi * res, runs), rounds, simulated)
 
 
-def bracket_searches(scenarios: list[Scenario], args: DelaySearchArgs, points: int = POINTS,
-                     progress=lambda done, total: None) -> list[DelaySearch]:
+def bracket_searches(scenarios: list[Scenario], args: DelaySearchArgs, points: int = POINTS) -> list[DelaySearch]:
     """The searches of many scenarios in lockstep: each round's delays of every search still going
     run in one ``run_batch`` (which groups them by what a batch must share), so a table of searches
-    costs the rounds of its longest search, each in batches of many runs; results in order.
-    ``progress(done, total)`` after each round."""
+    costs the rounds of its longest search, each in batches of many runs; results in order."""
     searches = [_search(sc, args, points) for sc in scenarios]
     asked = {i: next(g) for i, g in enumerate(searches)}
     out: list[DelaySearch | None] = [None] * len(scenarios)
@@ -102,7 +100,6 @@ def bracket_searches(scenarios: list[Scenario], args: DelaySearchArgs, points: i
             except StopIteration as stop:
                 out[i] = stop.value
                 del asked[i]
-        progress(len(scenarios) - len(asked), len(scenarios))
     return out
 
 
