@@ -138,3 +138,19 @@ def test_controllers_without_a_linearization_say_why():
         compute_margin(load_scenario("step", ["controller.type=slotine-li"]), "linear")
     with pytest.raises(AppError, match="pd has no adaptive part"):
         compute_margin(load_scenario("step", ["controller.type=pd"]), "linear")
+
+
+def test_settling_many_holds_refuses_a_moving_reference_in_its_place_as_settle_does():
+    """In a batch of holds, a run whose reference moves (the sinusoid) gets settle's "reference moves"
+    NotSettled in its place; the others are unaffected and settle as alone."""
+    from app.analysis.linear_margin.settle import NotSettled, settle, settle_many
+    from app.config import load_scenario
+
+    sinus = load_scenario("sinusoid", ["duration=2"])
+    still = dataclasses.replace(sinus, name="held", reference=dataclasses.replace(sinus.reference, amplitude=0.0))
+    with pytest.raises(NotSettled, match="the reference moves"):
+        settle(sinus)
+    moving, held = settle_many([sinus, still])
+    assert isinstance(moving, NotSettled) and "the reference moves" in str(moving)
+    alone = settle(still)
+    assert not isinstance(held, NotSettled) and held.t == alone.t and held.rho == alone.rho

@@ -63,12 +63,33 @@ class StaticHold:
     projection_active: bool
 
 
-def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: float = TOL) -> StaticHold:
-    """Run ``scenario`` without delay until settled (at most ``max_time``, default 3 × its duration)."""
-    sc = scenario
+def _check_static(sc: Scenario) -> None:
+    """A scenario that cannot hold still: NotSettled before anything runs."""
     if sc.noise.velocity > 0.0 or sc.base_motion.enabled:
         raise NotSettled(f"{sc.name}: not a static hold (velocity noise or base motion keeps it moving): "
                          "use the periodic method (--method floquet) or turn them off", np.nan, 0.0)
+
+
+def _diverged(name: str, t: float, reason: str) -> NotSettled:
+    return NotSettled(f"{name}: the undelayed run diverged at t = {t:.3g} s ({reason}): "
+                      "no equilibrium to linearize about", np.nan, t)
+
+
+def _moving(name: str, t: float, residual: float) -> NotSettled:
+    return NotSettled(f"{name}: not a static hold (the reference moves: |q̇d| > 0 at t = {t:.3g} s): "
+                      "use the periodic method (--method floquet)", residual, t)
+
+
+def _unsettled(name: str, t: float, residual: float, tol: float) -> NotSettled:
+    return NotSettled(f"{name}: not a static hold: the undelayed run had not settled by t = {t:.3g} s "
+                      f"(largest scaled change of the state over one period {residual:.2g}, expected < {tol:g}): "
+                      "use the periodic method (--method floquet) for a moving reference", residual, t)
+
+
+def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: float = TOL) -> StaticHold:
+    """Run ``scenario`` without delay until settled (at most ``max_time``, default 3 × its duration)."""
+    sc = scenario
+    _check_static(sc)
     sim = live_simulation(sc, robot)
     limit = 3.0 * sc.duration if max_time is None else float(max_time)
     chunk = max(1, int(round(CHUNK_S / sim.dt)))
@@ -78,37 +99,32 @@ def settle(scenario: Scenario, robot=None, max_time: float | None = None, tol: f
             if sim.step() is None:
                 break
         if sim.status != "ok":
-            raise NotSettled(f"{sc.name}: the undelayed run diverged at t = {sim.t:.3g} s ({sim.reason}): "
-                             "no equilibrium to linearize about", np.nan, sim.t)
+            raise _diverged(sc.name, sim.t, sim.reason)
         moving = np.any(np.abs(sim.last.qd_dot) > 0.0) if sim.last is not None else False
         residual = step_residual(sim)
         if moving:
-            raise NotSettled(f"{sc.name}: not a static hold (the reference moves: |q̇d| > 0 at t = {sim.t:.3g} s): "
-                             "use the periodic method (--method floquet)", residual, sim.t)
+            raise _moving(sc.name, sim.t, residual)
         if residual < tol:
             engine = sim.engine
             return StaticHold(sim, sim.t, residual, get_rho(engine, 0), projection_active(engine, 0))
-    raise NotSettled(f"{sc.name}: not a static hold: the undelayed run had not settled by t = {sim.t:.3g} s "
-                     f"(largest scaled change of the state over one period {residual:.2g}, expected < {tol:g}): "
-                     "use the periodic method (--method floquet) for a moving reference", residual, sim.t)
+    raise _unsettled(sc.name, sim.t, residual, tol)
 
 
 def settle_many(scenarios: list[Scenario], robot=None, tol: float = TOL) -> list[StaticHold | NotSettled]:
     """``settle`` of many static holds of one batch key (robot, dt, type: a map's cells) in one batch
     run in lockstep; each run's hold (its state, sent signal, ρ and time) is handed to a single-run
-    simulation of its own scenario, as ``settle`` would leave it. A run that diverges or has not
-    settled by 3 × the longest duration gets its ``NotSettled`` in its place."""
+    simulation of its own scenario, as ``settle`` would leave it. A run that diverges, whose reference
+    moves, or that has not settled by 3 × the duration gets its ``NotSettled`` in its place."""
     from app.sim.batch_run import tracking_source
     from app.sim.engine import BatchSimulation
 
     for sc in scenarios:
-        if sc.noise.velocity > 0.0 or sc.base_motion.enabled:
-            raise NotSettled(f"{sc.name}: not a static hold (velocity noise or base motion keeps it moving)", np.nan, 0.0)
+        _check_static(sc)
     sims = [live_simulation(sc, robot) for sc in scenarios]
     robot = sims[0].robot
     batch = BatchSimulation([undelayed(sc) for sc in scenarios], robot, tracking_source(robot),
                             delay_capacity_s=scenarios[0].sim.dt)
-    limit = 3.0 * max(sc.duration for sc in scenarios)
+    limit = 3.0 * batch.scenarios[0].duration  # one duration per batch (batch_key)
     chunk = max(1, int(round(CHUNK_S / batch.dt)))
     out: list = [None] * len(scenarios)
     residual = np.full(len(scenarios), np.inf)
@@ -124,8 +140,9 @@ def settle_many(scenarios: list[Scenario], robot=None, tol: float = TOL) -> list
             if out[k] is not None:
                 continue
             if batch.status[k] != "ok":
-                out[k] = NotSettled(f"{scenarios[k].name}: the undelayed run diverged at t = {batch.t:.3g} s "
-                                    f"({batch.reason[k]}): no equilibrium to linearize about", np.nan, batch.t)
+                out[k] = _diverged(scenarios[k].name, batch.t, batch.reason[k])
+            elif np.any(np.abs(batch.last["qd_dot"][k]) > 0.0):
+                out[k] = _moving(scenarios[k].name, batch.t, float(residual[k]))
             elif residual[k] < tol:
                 engine = sim.engine
                 engine.k, engine.t = batch.k, batch.t
@@ -133,7 +150,5 @@ def settle_many(scenarios: list[Scenario], robot=None, tol: float = TOL) -> list
                 set_rho(engine, get_rho(batch, k))
                 set_applied(engine, sent[k:k + 1])
                 out[k] = StaticHold(sim, batch.t, float(residual[k]), get_rho(batch, k), projection_active(batch, k))
-    return [o if o is not None else NotSettled(
-        f"{scenarios[k].name}: not a static hold: the undelayed run had not settled by t = {batch.t:.3g} s (largest "
-        f"scaled change of the state over one period {residual[k]:.2g}, expected < {tol:g})", residual[k], batch.t)
-        for k, o in enumerate(out)]
+    return [o if o is not None else _unsettled(scenarios[k].name, batch.t, float(residual[k]), tol)
+            for k, o in enumerate(out)]
