@@ -286,6 +286,31 @@ def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash, dash_client
     assert dash.loop.settings.robot == "paper-arm"
 
 
+@pytest.mark.parametrize("folder", ["main", "ghost"])
+def test_two_gains_moved_back_to_back_both_arrive(dash, dash_client, folder):
+    """Γ_a then K_D sent at once, 30 times over: every pair is in force afterwards, and the widgets show
+    it. Each gain is handed over alone, and a value a browser set is not overwritten by an older one
+    the simulation thread applies meanwhile (it lost about one change in five before: stop 25)."""
+    c = dash_client
+    prefix, loop = ("", lambda: dash.loop.settings.controller) if folder == "main" else \
+        ("Ghost ", lambda: dash.loop.ghost.settings.controller)
+    handles = (dash.panel.controller if folder == "main" else dash.panel.ghost.controller).handles
+    if folder == "ghost":
+        c.set_gui("Ghost on", True)
+        assert wait_for(lambda: dash.loop.ghost.settings.on)
+    type_label = "Ghost type" if folder == "ghost" else "Controller"
+    dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
+                       and m.get("props", {}).get("label") == type_label)["uuid"]  # not the folder
+    c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
+    assert wait_for(lambda: loop().controller_type == "slotine-li")
+    for i in range(30):
+        gamma_a, k_d = 1.0 + i % 20, 1.0 + i % 7
+        c.set_gui(prefix + "Γ_a (adaptation gain)", gamma_a)
+        c.set_gui(prefix + "K_D [N m s/rad]", k_d)
+        assert wait_for(lambda: (loop().gamma_a, loop().k_d) == (gamma_a, k_d)
+                        and (handles["gamma_a"].value, handles["k_d"].value) == (gamma_a, k_d)), (i, loop())
+
+
 def test_model_based_gains_act_live_and_are_saved(dash, dash_client, tmp_path, capsys):
     """Through the server: choosing slotine-li shows Γ_a and K_D, moving them changes the running
     controller's gains without a reset (same Simulation, time goes on) and the plant's servo follows

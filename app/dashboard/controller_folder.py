@@ -2,9 +2,10 @@
 "Controller" folder and for the ghost's.
 
 Each gain is shown only where the chosen type uses it (``ControllerSettings.uses``). A browser's
-value is clamped or chosen (``controller_value``), the folder's ``ControllerSettings`` is rebuilt
-(validated once, in its constructor) and handed over whole; a refused or corrected value is written
-back to the widget on every client (``take_value``).
+value is clamped or chosen (``controller_value``) and handed over alone, under the field's own name
+("k_d", or "ghost.k_d" for the ghost's folder: ``Settings.with_`` folds it into the controller), so two
+gains moved at once both arrive; a refused or corrected value is written back to the widget on every
+client (``WidgetValues``).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 from .allowed_values import CHOICES, RANGES, RefusedValue, choose, clamp
 from .controller_settings import (CONTROLLER_FIELDS, CONTROLLER_GAINS, CONTROLLER_NOTES, GAIN_LABELS,
                                   ControllerSettings, gamma_text)
-from .widget_value import take_value
+from .widget_value import WidgetValues
 
 
 def controller_value(name: str, raw):
@@ -28,13 +29,14 @@ KEPT_HINT = "Each gain keeps its value when the type changes (a gain the type do
 
 
 class ControllerFolder:
-    """The widgets of one controller; ``on_change(ControllerSettings)`` receives each accepted change."""
+    """The widgets of one controller; each accepted change goes to ``inbox`` as ``key_prefix + field``."""
 
-    def __init__(self, gui, settings: ControllerSettings, on_change, refused, prefix: str = "",
-                 type_label: str = "Controller"):
+    def __init__(self, gui, settings: ControllerSettings, inbox, refused, prefix: str = "",
+                 type_label: str = "Controller", key_prefix: str = ""):
         """``refused(event, message)`` tells the client its value was refused; ``prefix`` starts each
-        gain's label ("Ghost " for the ghost's folder)."""
-        self.settings, self._on_change, self._refused = settings, on_change, refused
+        gain's label ("Ghost " for the ghost's folder), ``key_prefix`` each inbox key ("ghost.")."""
+        self.settings, self._refused = settings, refused
+        self.values = WidgetValues(inbox, key_prefix)
         self.refused = 0
         self._robot, self._shown = "paper-arm", True
         self.handles: dict[str, object] = {
@@ -49,7 +51,7 @@ class ControllerFolder:
                                                      initial_value=settings.regressor)
         for key in ("gamma_a", "k_d", "payload_scale"):
             self.handles[key] = self._slider(gui, prefix + GAIN_LABELS[key], key, settings)
-        self.good = settings.as_dict()  # the widget values last accepted
+        self.values.good.update(settings.as_dict())  # the widget values last accepted
         for name, handle in self.handles.items():
             self._wire(name, handle)
 
@@ -63,12 +65,10 @@ class ControllerFolder:
         def _(event) -> None:
             if event.client is None:  # the server's own echo of a value in force
                 return
-            taken = take_value(event, self.good, name, lambda raw: (controller_value(name, raw),) * 2,
-                               self._on_refused)
-            if taken is not None:
-                self.settings = ControllerSettings(**self.good)
+            taken = self.values.take(event, name, lambda raw: (controller_value(name, raw),) * 2, self._on_refused)
+            if taken is not None:  # shown at once as the browser set it (the simulation thread confirms)
+                self.settings = self.settings.with_(**{name: taken[0]})
                 self.show_for(self.settings, self._robot, self._shown)
-                self._on_change(self.settings)
 
     def _on_refused(self, event, message: str) -> None:
         self.refused += 1
@@ -76,11 +76,10 @@ class ControllerFolder:
 
     # -- the simulation thread's side ---------------------------------------------------------
     def applied(self, settings: ControllerSettings) -> None:
-        """Keep every client's widgets on the controller in force."""
-        self.settings, self.good = settings, settings.as_dict()
-        for name, handle in self.handles.items():
-            if handle.value != self.good[name]:
-                handle.value = self.good[name]
+        """Keep every client's widgets on the controller in force (but a browser's value still on its way)."""
+        self.settings = settings
+        for name, value in settings.as_dict().items():
+            self.values.in_force(name, self.handles[name], value)
 
     def show_for(self, settings: ControllerSettings, robot: str, shown: bool = True) -> None:
         """Only the gains the type uses (on this robot), and nothing unless ``shown``."""

@@ -99,3 +99,14 @@ class ControllerSettings:
 
 
 CONTROLLER_FIELDS = tuple(f.name for f in fields(ControllerSettings))
+
+
+def fold_controller_fields(changes: dict, controller: ControllerSettings) -> dict:
+    """``changes`` with each controller field's name (``k_d=8``, as a folder hands one gain over) folded
+    into one "controller": ``changes["controller"]`` if given, else ``controller``, with those fields."""
+    gains = {k: v for k, v in changes.items() if k in CONTROLLER_FIELDS}
+    if not gains:
+        return changes
+    rest = {k: v for k, v in changes.items() if k not in gains}
+    rest["controller"] = rest.get("controller", controller).with_(**gains)
+    return rest

@@ -26,7 +26,7 @@ import numpy as np
 from app.sim import Simulation
 
 from .allowed_values import RefusedValue, flag
-from .controller_settings import ControllerSettings
+from .controller_settings import ControllerSettings, fold_controller_fields
 from .live_changes import apply_controller, apply_disturbances
 from .live_scenario import build_simulation
 from .running_rms import RunningRms
@@ -50,7 +50,8 @@ class GhostSettings:
             raise RefusedValue("ghost controller", self.controller, "a ControllerSettings")
 
     def with_(self, **changes) -> "GhostSettings":
-        return replace(self, **changes)
+        """A copy with ``changes``; a controller field's name (``k_d=8``) changes the controller."""
+        return replace(self, **fold_controller_fields(changes, self.controller))
 
     def controller_of(self, main: Settings) -> Settings:
         """The main settings with the ghost's controller: the ghost's run is this scenario."""

@@ -3,7 +3,7 @@
 Its widgets are *Ghost on*, the controller folder's (``ControllerFolder``, the class the main
 "Controller" folder is built from: type and gains, each gain shown only where the type uses it)
 and a note that says how the ghost tracks or why it froze. Accepted values are handed over as
-"ghost.on" and "ghost.controller"; a refused or corrected value is written back to the widget
+"ghost.on" and "ghost.<controller field>" ("ghost.k_d"); a refused or corrected value is written back to the widget
 (every client), as the main panel does.
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 from .allowed_values import flag
 from .controller_folder import ControllerFolder
 from .ghost import Ghost, GhostSettings
-from .widget_value import take_value
+from .widget_value import WidgetValues
 
 
 class GhostPanel:
@@ -30,19 +30,19 @@ class GhostPanel:
             self.on = gui.add_checkbox("Ghost on", initial_value=s.on,
                                        hint="A second controller in lockstep: same reference, disturbances and "
                                             "wrist; drawn translucent, dashed in the plots")
-            self.controller = ControllerFolder(gui, s.controller, lambda c: inbox.put("ghost.controller", c),
-                                               self._on_refused, prefix="Ghost ", type_label="Ghost type")
+            self.controller = ControllerFolder(gui, s.controller, inbox, self._on_refused, prefix="Ghost ",
+                                               type_label="Ghost type", key_prefix="ghost.")
             self.note = gui.add_markdown("")
-        self.good = {"on": s.on}
+        self.values = WidgetValues(inbox, "ghost.")
+        self.values.good["on"] = s.on
 
         @self.on.on_update
         def _(event) -> None:
             if event.client is None:  # the server's own echo of a value in force
                 return
-            taken = take_value(event, self.good, "on", lambda raw: (flag("ghost on", raw),) * 2, self._on_refused)
+            taken = self.values.take(event, "on", lambda raw: (flag("ghost on", raw),) * 2, self._on_refused)
             if taken is not None:
                 self.controller.show_for(self.controller.settings, self.robot, taken[0])
-                self.inbox.put("ghost.on", taken[0])
 
         self.show_for(s)
 
@@ -54,9 +54,7 @@ class GhostPanel:
     def applied(self, ghost: Ghost) -> None:
         """Keep every client's widgets on the ghost settings in force."""
         s = ghost.settings
-        self.good["on"] = s.on
-        if self.on.value != s.on:
-            self.on.value = s.on
+        self.values.in_force("on", self.on, s.on)
         self.controller.applied(s.controller)
         self.show_for(s)
 
@@ -64,7 +62,7 @@ class GhostPanel:
         """The main run's robot (the payload scale shows only where the robot has a payload)."""
         if robot != self.robot:
             self.robot = robot
-            self.controller.show_for(self.controller.settings, robot, self.good["on"])
+            self.controller.show_for(self.controller.settings, robot, self.values.good["on"])
 
     def show_for(self, s: GhostSettings) -> None:
         """The ghost's type and the gains it uses, only while it is on."""

@@ -26,6 +26,11 @@ class Inbox:
             self._commands.append(name)
         self.wake.set()
 
+    def holds(self, key: str) -> bool:
+        """Whether a value for ``key`` waits to be taken."""
+        with self._lock:
+            return key in self._values
+
     def take(self) -> tuple[dict[str, object], list[str]]:
         with self._lock:
             values, commands = self._values, self._commands

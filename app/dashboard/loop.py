@@ -17,6 +17,7 @@ import logging
 import threading
 import time
 import traceback
+from dataclasses import fields
 
 import numpy as np
 
@@ -131,8 +132,8 @@ class SimulationLoop:
             old = self.settings
             if "speed" in values:  # keep the present lag: a new speed counts from the time wanted now
                 self.anchor(self.target_time(self._clock()) if not self.paused else None)
-            self.settings = old.with_(**values)
-            changed = {k for k in values if getattr(old, k) != values[k]}
+            self.settings = old.with_(**values)  # a controller field alone ("k_d") changes the controller
+            changed = {f.name for f in fields(Settings) if getattr(old, f.name) != getattr(self.settings, f.name)}
             if changed & REBUILD:
                 self.view.loading(self.settings, changed)
                 self.rebuild()

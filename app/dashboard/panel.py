@@ -20,7 +20,7 @@ from .plot_buffer import PLOT_SAMPLE_S
 from .push import PUSH_N, PUSH_S
 from .settings import REBUILD, Settings
 from .plot_buffer import WINDOWS_S
-from .widget_value import take_value
+from .widget_value import WidgetValues
 
 STATUS_LINES = 3  # the status area always has this many lines, so the panel below never moves
 WINDOW_LABELS = {f"{w:g} s": w for w in WINDOWS_S}
@@ -57,7 +57,7 @@ class Panel:
         self.refused = 0
         gui = server.gui
         self.handles: dict[str, object] = {}  # settings key -> widget
-        self.good: dict[str, object] = {}  # settings key -> the widget value last accepted
+        self.values = WidgetValues(inbox)  # settings key -> the widget value last accepted
         self.status = gui.add_html(status_html(["starting…"]))
         with gui.add_folder("Run"):
             self.play = gui.add_button("❚❚ Pause")
@@ -78,8 +78,7 @@ class Panel:
                       settings.robot)
             self.alpha = self._slider("Step α [rad]", "alpha", settings.alpha)
         with gui.add_folder("Controller"):
-            self.controller = ControllerFolder(gui, settings.controller, lambda c: inbox.put("controller", c),
-                                               self._refused)
+            self.controller = ControllerFolder(gui, settings.controller, inbox, self._refused)
         self.ghost = GhostPanel(server, inbox, self._notify_refused)  # its own folder, right after the controller's
         with gui.add_folder("Disturbances"):
             self.delay = self._slider("Delay [ms]", "delay_ms", settings.delay_ms)
@@ -99,7 +98,7 @@ class Panel:
                       settings.paper_rule)
             self.rule_text = gui.add_markdown(self._rule_md(settings))
             self.attached = gui.add_checkbox("Wrist attached", initial_value=True)
-            self.good["attached"] = True
+            self.values.good["attached"] = True
         with gui.add_folder("View and export"):
             self.reset_view = gui.add_button("Reset view")
             self.light = gui.add_checkbox("Light rendering (no environment map or shadows)", initial_value=False)
@@ -112,7 +111,7 @@ class Panel:
 
     def _add(self, key, handle, good):
         self.handles[key] = handle
-        self.good[key] = good
+        self.values.good[key] = good
         return handle
 
     def _slider(self, label, key, value):
@@ -168,12 +167,9 @@ class Panel:
         def _(event):
             if _from_server(event):
                 return
-            taken = take_value(event, self.good, key, lambda raw: self._validate(key, raw), self._refused)
-            if taken is None:
-                return
-            if key in REBUILD:  # a rebuild takes seconds (meshes): say so at once
+            taken = self.values.take(event, key, lambda raw: self._validate(key, raw), self._refused)
+            if taken is not None and key in REBUILD:  # a rebuild takes seconds (meshes): say so at once
                 self.set_status([f"loading {taken[1]}…", "", ""])
-            self.inbox.put(key, taken[0])
 
     def _refused(self, event, message: str) -> None:
         self.refused += 1
@@ -191,9 +187,7 @@ class Panel:
         for key, handle in self.handles.items():
             v = getattr(s, key)
             shown = MODE_LABELS[v] if key == "mode" else SPEED_LABELS[v] if key == "speed" else v
-            self.good[key] = shown
-            if handle.value != shown:
-                handle.value = shown
+            self.values.in_force(key, handle, shown)
         self.controller.applied(s.controller)
         self.rule_text.content = self._rule_md(s)
         self.show_for(s)
@@ -218,9 +212,7 @@ class Panel:
             self.history_note.content = text
 
     def set_attached(self, attached: bool) -> None:
-        self.good["attached"] = attached
-        if self.attached.value != attached:
-            self.attached.value = attached
+        self.values.in_force("attached", self.attached, attached)
 
     def run_state(self, paused: bool) -> None:
         label = "▶ Play" if paused else "❚❚ Pause"

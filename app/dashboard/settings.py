@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 
-from .controller_settings import CONTROLLER_FIELDS, ControllerSettings
+from .controller_settings import ControllerSettings, fold_controller_fields
 
 #: the dashboard's switching rule: follow above F_cr or V_cr, leave following only below
 #: (1 − HYSTERESIS) × F_cr and V_cr, and stay in a mode at least DWELL_S. Measured on the paper arm
@@ -35,10 +35,7 @@ class Settings:
 
     def with_(self, **changes) -> "Settings":
         """A copy with ``changes``; a controller field's name (``log10_gamma=6``) changes the controller."""
-        gains = {k: changes.pop(k) for k in [k for k in changes if k in CONTROLLER_FIELDS]}
-        if gains:
-            changes["controller"] = changes.get("controller", self.controller).with_(**gains)
-        return replace(self, **changes)
+        return replace(self, **fold_controller_fields(changes, self.controller))
 
     @property
     def hysteresis(self) -> float:

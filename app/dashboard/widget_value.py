@@ -1,10 +1,22 @@
 """A browser's value for a widget, taken the way every folder of the panel takes it: validated,
 clamped or refused on the server, and the accepted (or last good) value written back to the widget,
-so that no client keeps or spreads a value the server did not take."""
+so that no client keeps or spreads a value the server did not take.
+
+``WidgetValues`` is the one place a folder keeps its widgets' last accepted values: viser's callback
+threads take a browser's value and hand it over through the ``Inbox``; the simulation thread writes
+the values in force back. Both sides hold one lock, and a value a browser set that the simulation
+has not taken yet is not overwritten by an older one in force (it would be lost or, for a moment,
+undone on every screen).
+"""
 
 from __future__ import annotations
 
+import threading
+import time
+
 from .allowed_values import RefusedValue
+
+IN_FLIGHT_S = 5.0  # [s] of wall time a browser's value may wait for its callback (a busy thread pool)
 
 
 def take_value(event, good: dict, key: str, validate, refused):
@@ -25,3 +37,42 @@ def take_value(event, good: dict, key: str, validate, refused):
         handle.value = shown  # viser does not clamp: correct every client's widget
     good[key] = shown
     return value, shown
+
+
+class WidgetValues:
+    """The widget values last accepted (key → shown value) of one folder, and their hand-over: an
+    accepted value goes to ``inbox`` as ``prefix + key``."""
+
+    def __init__(self, inbox, prefix: str = ""):
+        self.good: dict[str, object] = {}
+        self._inbox, self._prefix = inbox, prefix
+        # reentrant: viser runs a widget's callbacks synchronously when the server assigns its value
+        self._lock = threading.RLock()
+
+    def take(self, event, key: str, validate, refused):
+        """A callback's side: (value, shown) taken and handed over, or None (refused: see ``take_value``)."""
+        with self._lock:
+            taken = take_value(event, self.good, key, validate, refused)
+            if taken is not None:
+                self._inbox.put(self._prefix + key, taken[0])
+            return taken
+
+    def in_force(self, key: str, handle, shown) -> None:
+        """The simulation thread's side: ``handle`` shows ``shown``, the value in force, unless a
+        browser's newer value is on its way: still in the inbox (the next pass applies it and comes back
+        here), or set on the handle with its callback not run yet (``in_flight``)."""
+        with self._lock:
+            if self._inbox.holds(self._prefix + key):
+                return
+            keep = self.in_flight(key, handle)
+            self.good[key] = shown  # what a refused in-flight value falls back to
+            if not keep and handle.value != shown:
+                handle.value = shown
+
+    def in_flight(self, key: str, handle, now: float | None = None) -> bool:
+        """Whether ``handle`` holds a browser's value its callback has not taken yet: viser stores the
+        value on its event loop and runs the callback later on a thread pool, which reads it back from
+        the handle, so a write in between would lose it. A value older than ``IN_FLIGHT_S`` whose
+        callback never came (its client left at once) no longer counts."""
+        now = time.time() if now is None else now
+        return handle.value != self.good[key] and now - handle.update_timestamp < IN_FLIGHT_S
