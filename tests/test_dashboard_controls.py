@@ -329,8 +329,10 @@ def test_model_based_gains_act_live_and_are_saved(dash, dash_client, tmp_path, c
     assert folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible
     c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
     c.set_gui("K_D [N m s/rad]", 8.0)
-    assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0)
-    assert dash.loop.sim is sim and sim.t > t0 and sim.engine.servo.tolist() == [-8.0]
+    # the simulation thread sets the config, then the servo: this thread waits for both
+    assert wait_for(lambda: sim.config.slotine_li.k_d == 8.0 and sim.config.slotine_li.gamma_a == 50.0
+                    and sim.engine.servo.tolist() == [-8.0])
+    assert wait_for(lambda: sim.t > t0) and dash.loop.sim is sim  # the same run goes on (no reset)
     assert wait_for(lambda: folder.handles["gamma_a"].value == 50.0)
     c.click("Save scenario (YAML for l1arm run)")
     name, content = _transfer(c)
