@@ -110,3 +110,16 @@ def test_take_refuses_without_handing_over():
     else:  # the range refuses NaN: otherwise this test checks nothing
         raise AssertionError("clamp took NaN")
     assert _take(values, handle) is None and handle.value == 5.0 and inbox.take()[0] == {}
+
+
+def test_a_command_widget_hands_over_to_its_command_and_is_kept_in_flight_too():
+    """The rewind slider's value goes to its command, not the inbox, and the value the simulation thread
+    writes back (the instant shown) does not overwrite a browser's value before its callback ran."""
+    inbox, values, handle = _values("rewind", 0.0)
+    handle.from_browser(-2.0)
+    values.in_force("rewind", handle, 0.0)  # a publish while paused, before the callback
+    sent = []
+    event = SimpleNamespace(target=handle, client=object())
+    assert values.take(event, "rewind", lambda raw: (float(raw),) * 2, lambda ev, msg: None,
+                       hand_over=sent.append) == (-2.0, -2.0)
+    assert sent == [-2.0] and inbox.take()[0] == {}

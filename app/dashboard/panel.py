@@ -10,7 +10,7 @@ import html
 
 from robots import robot_names
 
-from .allowed_values import (CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, RefusedValue, choose, clamp,
+from .allowed_values import (CHOICES, MODE_LABELS, MODES, RANGES, SPEED_LABELS, choose, clamp,
                              clamp_number, flag)
 from .controller_folder import ControllerFolder
 from .ghost_panel import GhostPanel
@@ -68,6 +68,7 @@ class Panel:
                                                 initial_value=SPEED_LABELS[settings.speed]), SPEED_LABELS[settings.speed])
             self.rewind = gui.add_slider("Rewind [s]", min=-HISTORY_S, max=0.0, step=PLOT_SAMPLE_S, initial_value=0.0,
                                          hint="Pauses and shows the run that many seconds ago (← / → step 20 ms)")
+            self.values.good["rewind"] = 0.0  # a command, not a setting: written back from history_shown
             self.branch = gui.add_button("Branch from here", hint="Resume from the instant shown with the settings on "
                                          "the panel (change one before or after); the original run goes on as the ghost")
             self.history_note = gui.add_markdown("")
@@ -139,12 +140,8 @@ class Panel:
         def _(event) -> None:
             if _from_server(event):
                 return
-            try:
-                offset = min(0.0, max(-HISTORY_S, clamp_number("rewind", event.target.value)))
-            except RefusedValue as exc:
-                self._refused(event, str(exc))
-                return
-            self.inbox.command(f"scrub:{offset}")
+            self.values.take(event, "rewind", lambda raw: (min(0.0, max(-HISTORY_S, clamp_number("rewind", raw))),) * 2,
+                             self._refused, hand_over=lambda offset: self.inbox.command(f"scrub:{offset}"))
 
     def _validate(self, key, raw):
         """(the settings value, the widget value) for a raw widget value; RefusedValue if refused."""
@@ -202,8 +199,7 @@ class Panel:
 
     def history_shown(self, offset_s: float, span_s: float, paused: bool) -> None:
         """The rewind slider on the instant shown; the note says how far back one can go."""
-        if self.rewind.value != round(offset_s, 3):
-            self.rewind.value = round(offset_s, 3)
+        self.values.in_force("rewind", self.rewind, round(offset_s, 3))  # not over a value on its way
         self.branch.visible = paused and offset_s < 0.0
         text = (f"Rewound {-offset_s:.2f} s: ← / → step, *Branch from here* resumes from this instant, ▶ returns "
                 f"to now." if offset_s < 0.0 else f"History: the last {span_s:.0f} s (pause, then ← or the slider)."

@@ -49,12 +49,16 @@ class WidgetValues:
         # reentrant: viser runs a widget's callbacks synchronously when the server assigns its value
         self._lock = threading.RLock()
 
-    def take(self, event, key: str, validate, refused):
-        """A callback's side: (value, shown) taken and handed over, or None (refused: see ``take_value``)."""
+    def take(self, event, key: str, validate, refused, hand_over=None):
+        """A callback's side: (value, shown) taken and handed over — put in the inbox, or given to
+        ``hand_over(value)`` (a command) — or None (refused: see ``take_value``)."""
         with self._lock:
             taken = take_value(event, self.good, key, validate, refused)
             if taken is not None:
-                self._inbox.put(self._prefix + key, taken[0])
+                if hand_over is None:
+                    self._inbox.put(self._prefix + key, taken[0])
+                else:
+                    hand_over(taken[0])
             return taken
 
     def in_force(self, key: str, handle, shown) -> None:
