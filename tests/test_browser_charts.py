@@ -21,6 +21,12 @@ def _off_their_data(page, window_s: float) -> list[dict]:
                     and c["max"] - c["min"] == pytest.approx(window_s, rel=1e-3))]
 
 
+def _caught_up(page, window_s: float) -> bool:
+    """Whether every chart holds its data in a window ``window_s`` wide once the page has worked off what
+    arrived while it stalled (10 s of load-stretched wall time; the drift this guards against stayed)."""
+    return wait_for(lambda: not _off_their_data(page, window_s), timeout=10)
+
+
 def _settle(page, app, done) -> None:
     """Wait for the server-side change ``done``, then stall the page twice while updates arrive (the
     drift came when the main thread fell behind) and let it catch up."""
@@ -40,22 +46,23 @@ def test_every_chart_x_range_holds_its_data_after_task_window_reset_and_ghost_ch
         with browser_on(app) as page:
             loop = app.loop
             time.sleep(2.0)
+            old = loop.sim  # the settings change before the rebuild: wait for the new run
             pick(page, "Task", MODE_LABELS["sinusoid"])
-            _settle(page, app, lambda: loop.settings.mode == "sinusoid" and loop.sim.t > 1.0)
-            assert len(page.evaluate(CHARTS_JS)) == 4
-            assert _off_their_data(page, 10.0) == []
+            _settle(page, app, lambda: loop.sim is not old and loop.settings.mode == "sinusoid" and loop.sim.t > 1.0)
+            assert wait_for(lambda: len(page.evaluate(CHARTS_JS)) == 4 and not _off_their_data(page, 10.0),
+                            timeout=10), _off_their_data(page, 10.0)
             pick(page, "Plot window", "5 s")
             _settle(page, app, lambda: loop.window_s == 5.0 and loop.sim.t > 6.0)
-            assert _off_their_data(page, 5.0) == []
+            assert _caught_up(page, 5.0), _off_their_data(page, 5.0)
             page.get_by_role("button", name="Reset", exact=True).click()
             _settle(page, app, lambda: 1.0 < loop.sim.t < 5.0)
-            assert _off_their_data(page, 5.0) == []
+            assert _caught_up(page, 5.0), _off_their_data(page, 5.0)
             page.get_by_text("Ghost controller", exact=True).first.click()
             page.get_by_text("Ghost on", exact=True).click()
             _settle(page, app, lambda: loop.ghost.running)
-            charts = page.evaluate(CHARTS_JS)
-            assert len(charts) == 5 and any(c["title"].startswith("tracking error") for c in charts)
-            assert _off_their_data(page, 5.0) == []
+            assert wait_for(lambda: len(page.evaluate(CHARTS_JS)) == 5, timeout=10)
+            assert any(c["title"].startswith("tracking error") for c in page.evaluate(CHARTS_JS))
+            assert _caught_up(page, 5.0), _off_their_data(page, 5.0)
     finally:
         app.stop()
 
@@ -79,10 +86,11 @@ def test_at_1280x720_every_legend_of_a_7_joint_arm_with_a_ghost_fits_its_chart()
             page.get_by_text("Ghost controller", exact=True).first.click()
             page.get_by_text("Ghost on", exact=True).click()
             assert wait_for(lambda: app.plots.ghost and app.plots.n == 7, timeout=60)
-            assert wait_for(lambda: len(page.evaluate(LEGENDS_JS)) == 5, timeout=30)
-            time.sleep(1.5)
+            # once the page has laid out the rebuilt charts (u1…u7 and g1…g7 in the u chart's legend)
+            assert wait_for(lambda: len(legends := page.evaluate(LEGENDS_JS)) == 5 and all(
+                c["entries"] >= 14 for c in legends if c["title"].startswith("adaptive")), timeout=30)
+            time.sleep(0.5)  # a settled layout: the check below is of the page at rest, not mid-reflow
             legends = page.evaluate(LEGENDS_JS)
-            assert all(c["entries"] >= 14 for c in legends if c["title"].startswith("adaptive"))  # u1…u7, g1…g7
             assert all(c["inside"] and c["overflow"] <= 0 for c in legends), legends
     finally:
         app.stop()

@@ -55,7 +55,11 @@ def test_speed_choices_set_the_clock_rate(dash, dash_client):
     c.set_gui("Speed", "×4")
     assert wait_for(lambda: dash.loop.settings.speed == 4.0)
     now = time.perf_counter()
-    assert dash.loop.target_time(now + 1.0) - dash.loop.target_time(now) == pytest.approx(4.0)
+    for _ in range(3):  # read again if the loop re-anchored its clock between the two readings
+        t_now, t_later = dash.loop.target_time(now), dash.loop.target_time(now + 1.0)
+        if dash.loop.target_time(now) == t_now:
+            break
+    assert t_later - t_now == pytest.approx(4.0)
     t0 = dash.loop.sim.t
     assert wait_for(lambda: dash.loop.sim.t > t0 + 0.5, timeout=30)
 
@@ -323,10 +327,10 @@ def test_model_based_gains_act_live_and_are_saved(dash, dash_client, tmp_path, c
     dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
                        and m.get("props", {}).get("label") == "Controller")["uuid"]  # not the folder
     c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
-    assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li")
-    sim, t0 = dash.loop.sim, dash.loop.sim.t
     folder = dash.panel.controller
-    assert folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible
+    assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li"  # the widgets are shown after the swap
+                    and folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible)
+    sim, t0 = dash.loop.sim, dash.loop.sim.t
     c.set_gui("Γ_a (adaptation gain)", 500.0)  # past the range's top: clamped
     c.set_gui("K_D [N m s/rad]", 8.0)
     # the simulation thread sets the config, then the servo: this thread waits for both

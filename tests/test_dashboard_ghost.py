@@ -60,12 +60,12 @@ def test_drag_gives_the_ghost_exactly_the_wrist_positions_the_main_run_gets(dash
         for key, task in (("main", loop.sim.task), ("ghost", loop.ghost.sim.task)):
             task.set_wrist = lambda p, keep=task.set_wrist, key=key: (got[key].append(np.array(p)), keep(p))[1]
         sent = [(0.30, 0.05, 0.20), (0.28, 0.10, 0.25), (9.0, 0.0, 0.2), (0.25, -0.05, 0.30)]  # 9 m: clamped
-        for p in sent:
+        lo, hi = dash.scene.wrist_box
+        for p in sent:  # each one taken before the next is sent (the inbox keeps only the last wrist)
             c.send({"type": "TransformControlsUpdateMessage", "name": "/wrist_target",
                     "wxyz": (1.0, 0.0, 0.0, 0.0), "position": p, "owner": ""})
-            c.pump(0.15)
-        assert wait_for(lambda: len(got["main"]) > 0 and np.allclose(got["main"][-1], sent[-1]))
-        assert len(got["main"]) == len(got["ghost"]) >= 2
+            assert wait_for(lambda p=p: len(got["ghost"]) > 0 and np.allclose(got["ghost"][-1], np.clip(p, lo, hi)))
+        assert len(got["main"]) == len(got["ghost"]) >= len(sent)
         assert all(np.array_equal(a, b) for a, b in zip(got["main"], got["ghost"]))
         assert max(p[0] for p in got["main"]) == pytest.approx(dash.scene.wrist_box[1][0])  # the clamped one
         main, ghost = loop.sim, loop.ghost.sim

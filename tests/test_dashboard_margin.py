@@ -200,11 +200,21 @@ def test_margin_label_through_the_server(dash):
         c.set_gui("log10 Γ", 6.0)
         c.until(lambda m: m.get("uuid") == uuid and any("computing… (Γ = 1e6," in t for t in _label_texts_of(m)),
                 timeout=10)
-        c.until(number("1e6"), timeout=60)
+        label = c.until(number("1e6"), timeout=60)
         slider = dash.panel.delay._impl.uuid
-        marks = [m["updates"]["_marks"] for m in c.messages
-                 if m.get("uuid") == slider and "_marks" in (m.get("updates") or {})]
-        assert marks and any(mk["label"] == "margin" for mk in marks[-1])
+        # the slider's marks are written after the label: they may come in a later frame
+        start = next(i for i, k in enumerate(c.messages) if k is label)
+
+        def marks():
+            return [m["updates"]["_marks"] for m in c.messages[start:]
+                    if m.get("uuid") == slider and "_marks" in (m.get("updates") or {})]
+
+        def marks_came() -> bool:
+            c.pump(0.1)
+            return bool(marks())
+
+        assert marks() or wait_for(marks_came, timeout=10)
+        assert any(mk["label"] == "margin" for mk in marks()[-1])
     finally:
         c.close()
 
@@ -284,7 +294,9 @@ def test_the_map_marker_moves_when_gamma_changes_through_the_server():
         assert "another task: this map is for sinusoid, the live label for drag" in view.html.content
         before = _ring_left(view.html.content)
         c.set_gui("log10 Γ", 6.0)
-        assert wait_for(lambda: view.shown == (6.0, 12.0, "drag"), timeout=10)
+        # the view sets ``shown``, then its page: wait for the page
+        assert wait_for(lambda: view.shown == (6.0, 12.0, "drag")
+                        and "134 ms here (Γ = 1e6, ωc = 12)" in view.html.content, timeout=10)
         after = _ring_left(view.html.content)
         x0, _, w, _ = view.axes_box
         assert after > before and after == pytest.approx(100 * (x0 + marker_fraction(m, 6.0, 12.0)[0] * w), abs=0.01)

@@ -25,13 +25,16 @@ def test_halt_notice_closes_on_reset_and_task_change_and_resume_says_why(dash, d
     c.until(lambda m: m.get("type") == "NotificationShowMessage" and "Cannot resume" in str(m))
     assert dash.loop.paused
     c.set_gui("Delay [ms]", 0.0)
+    assert wait_for(lambda: dash.loop.settings.delay_ms == 0.0)  # two callbacks: their order is not kept
     c.click("Reset")
     c.until(lambda m: m.get("type") == "RemoveNotificationMessage" and m.get("uuid") == note["uuid"])
     assert wait_for(lambda: not dash.loop.paused and dash.loop.sim.t > 0.5, timeout=10)
     c.set_gui("Delay [ms]", 400.0)
     assert wait_for(lambda: bool(dash.loop.halted_reason), timeout=30)
+    halted = dash.loop.sim
     c.set_gui("Task", MODE_LABELS["step"])  # a new task after a halt runs, it does not start paused
-    assert wait_for(lambda: dash.loop.settings.mode == "step" and not dash.loop.paused
+    # a new run past 0.5 s ran (a paused one stays at 0); at 400 ms it may halt again later, at 2.7 s
+    assert wait_for(lambda: dash.loop.settings.mode == "step" and dash.loop.sim is not halted
                     and dash.loop.sim.t > 0.5, timeout=10)
 
 

@@ -40,7 +40,7 @@ def test_slider_changes_the_simulation_parameter(dash):
         sim_before = dash.loop.sim
         c.set_gui("log10 Γ", 6.0)
         assert wait_for(lambda: dash.loop.sim.config.gamma == pytest.approx(1e6))
-        assert dash.loop.sim is sim_before and dash.loop.sim.t > t_before
+        assert wait_for(lambda: dash.loop.sim.t > t_before) and dash.loop.sim is sim_before  # the run went on
         c.set_gui("Delay [ms]", 150.0)
         assert wait_for(lambda: dash.loop.sim.delay_steps == 150)
     finally:
@@ -86,6 +86,7 @@ def test_divergence_pauses_notifies_and_reset_recovers(dash):
         c.pump(0.5)
         assert dash.loop.sim.t == t_halt and np.all(np.isfinite(dash.loop.good.q_pin))
         c.set_gui("Delay [ms]", 0.0)
+        assert wait_for(lambda: dash.loop.settings.delay_ms == 0.0)  # two callbacks: their order is not kept
         c.click("Reset")
         assert wait_for(lambda: not dash.loop.halted_reason and dash.loop.sim.t > 0.2, timeout=10)
         assert dash.loop.sim.delay_steps == 0

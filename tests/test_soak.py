@@ -17,6 +17,7 @@ from app.dashboard.app import DashboardApp
 from app.dashboard.allowed_values import MODE_LABELS, RANGES, SPEEDS
 from app.dashboard.settings import Settings
 from controllers import CONTROLLER_TYPES
+from app.dashboard.load_deadline import load_stretch
 from tests.viser_client import ViserTestClient, free_port, wait_for
 
 SOAK_SECONDS = float(os.environ.get("L1ARM_SOAK_SECONDS", "60"))
@@ -94,14 +95,18 @@ def test_default_mode_under_a_client_flood_keeps_serving_with_flat_memory():
         print(f"soak {SOAK_SECONDS:.0f} s, {actions} actions: RSS {rss_warm:.1f} MB after warm-up, {rss_end:.1f} MB at the end")
         assert app.loop.errors == 0 and app.loop.ghost.errors == 0
         assert app.margin.started >= 2  # the worker process was started, and restarted by the flood
-        assert actions > 10 * SOAK_SECONDS
+        # a flood: 10 actions a second of expected CPU (each pumps 50 ms of the server's messages)
+        assert actions * load_stretch() > 10 * SOAK_SECONDS, (actions, load_stretch())
         d = ViserTestClient(app.port)  # the server still serves a fresh client, and Reset still recovers the run
         d.until(lambda m: m.get("type") == "ReplayDoneMessage")
         d.set_gui("Ghost on", True)
         d.set_gui("Ghost type", "pd")
+        sim_before = app.loop.sim
         d.click("Reset")
-        t0 = app.loop.sim.t
-        assert wait_for(lambda: app.loop.sim.t > t0 + 0.2 or app.loop.sim.t < t0, timeout=15)
+        assert wait_for(lambda: app.loop.sim is not sim_before, timeout=15)  # rebuilt from the initial state
+        if app.loop.paused:  # the flood's last Pause or Step: a Reset keeps a user's pause, ▶ Play runs it
+            d.send({"type": "GuiUpdateMessage", "uuid": uuids["play"], "updates": {"value": True}})
+        assert wait_for(lambda: not app.loop.paused and app.loop.sim.t > 0.2, timeout=15)
         assert wait_for(lambda: app.loop.ghost.running and app.loop.ghost.sim.k == app.loop.sim.k, timeout=5)
         d.close()
         assert rss_end - rss_warm < RSS_GROWTH_BOUND_MB, f"RSS grew from {rss_warm:.0f} MB to {rss_end:.0f} MB"
