@@ -5,6 +5,8 @@ browser's value on the handle first and runs the callback later on a thread pool
 import time
 from types import SimpleNamespace
 
+import pytest
+
 from app.dashboard.allowed_values import RefusedValue, clamp
 from app.dashboard.inbox import Inbox
 from app.dashboard.widget_value import IN_FLIGHT_S, WidgetValues
@@ -100,16 +102,22 @@ def test_a_value_whose_callback_never_came_stops_counting_after_its_time():
 
 
 def test_take_refuses_without_handing_over():
-    """A refused value writes the last good one back and puts nothing in the inbox."""
+    """A refused value (NaN: the range refuses it) writes the last good one back and puts nothing in the inbox."""
     inbox, values, handle = _values()
-    handle.from_browser(float("nan"))
-    try:
+    with pytest.raises(RefusedValue):
         clamp("k_d", float("nan"))
-    except RefusedValue:
-        pass
-    else:  # the range refuses NaN: otherwise this test checks nothing
-        raise AssertionError("clamp took NaN")
+    handle.from_browser(float("nan"))
     assert _take(values, handle) is None and handle.value == 5.0 and inbox.take()[0] == {}
+
+
+def test_the_servers_own_echo_is_not_taken():
+    """viser runs the callbacks when the server assigns a value (event.client None): nothing is handed
+    over and the last accepted value stays."""
+    inbox, values, handle = _values()
+    handle.value = 8.0
+    event = SimpleNamespace(target=handle, client=None)
+    assert values.take(event, "k_d", lambda raw: (clamp("k_d", raw),) * 2, lambda ev, msg: None) is None
+    assert values.good["k_d"] == 5.0 and not inbox.holds("k_d")
 
 
 def test_a_command_widget_hands_over_to_its_command_and_is_kept_in_flight_too():

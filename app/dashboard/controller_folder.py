@@ -63,8 +63,6 @@ class ControllerFolder:
     def _wire(self, name: str, handle) -> None:
         @handle.on_update
         def _(event) -> None:
-            if event.client is None:  # the server's own echo of a value in force
-                return
             taken = self.values.take(event, name, lambda raw: (controller_value(name, raw),) * 2, self._on_refused)
             if taken is not None:  # shown at once as the browser set it (the simulation thread confirms)
                 self.settings = self.settings.with_(**{name: taken[0]})

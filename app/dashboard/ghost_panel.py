@@ -22,7 +22,7 @@ class GhostPanel:
         """``refused(event, message)``: tells the client its value was refused (the main panel's)."""
         s = settings if settings is not None else GhostSettings()
         gui = server.gui
-        self.inbox, self._refused = inbox, refused
+        self._refused = refused
         self.refused = 0
         self.robot = "paper-arm"
         self.folder = gui.add_folder("Ghost controller", expand_by_default=False)
@@ -38,8 +38,6 @@ class GhostPanel:
 
         @self.on.on_update
         def _(event) -> None:
-            if event.client is None:  # the server's own echo of a value in force
-                return
             taken = self.values.take(event, "on", lambda raw: (flag("ghost on", raw),) * 2, self._on_refused)
             if taken is not None:
                 self.controller.show_for(self.controller.settings, self.robot, taken[0])

@@ -26,12 +26,6 @@ STATUS_LINES = 3  # the status area always has this many lines, so the panel bel
 WINDOW_LABELS = {f"{w:g} s": w for w in WINDOWS_S}
 
 
-def _from_server(event) -> bool:
-    """viser calls update callbacks synchronously when the server itself assigns a value (echoes of
-    settings already in force, corrections): those must not be handed over again."""
-    return event.client is None
-
-
 def push_hint() -> str:
     forces = ", ".join(f"{robot} {n:g} N" for robot, n in PUSH_N.items())
     return (f"A force pulse at the end effector for {PUSH_S:g} s, horizontal and sideways ({forces}); the "
@@ -138,8 +132,6 @@ class Panel:
 
         @self.rewind.on_update
         def _(event) -> None:
-            if _from_server(event):
-                return
             self.values.take(event, "rewind", lambda raw: (min(0.0, max(-HISTORY_S, clamp_number("rewind", raw))),) * 2,
                              self._refused, hand_over=lambda offset: self.inbox.command(f"scrub:{offset}"))
 
@@ -162,8 +154,6 @@ class Panel:
     def _wire_value(self, key, handle) -> None:
         @handle.on_update
         def _(event):
-            if _from_server(event):
-                return
             taken = self.values.take(event, key, lambda raw: self._validate(key, raw), self._refused)
             if taken is not None and key in REBUILD:  # a rebuild takes seconds (meshes): say so at once
                 self.set_status([f"loading {taken[1]}…", "", ""])

@@ -19,26 +19,6 @@ from .allowed_values import RefusedValue
 IN_FLIGHT_S = 5.0  # [s] of wall time a browser's value may wait for its callback (a busy thread pool)
 
 
-def take_value(event, good: dict, key: str, validate, refused):
-    """(value, shown) for ``event``'s widget value, or None if refused.
-
-    ``validate(raw)`` gives (the value handed over, the value the widget shows) or raises
-    ``RefusedValue``; ``good[key]`` is the widget value last accepted (updated here);
-    ``refused(event, message)`` tells the client why.
-    """
-    handle, raw = event.target, event.target.value
-    try:
-        value, shown = validate(raw)
-    except RefusedValue as exc:
-        handle.value = good[key]  # the last good value, on every client
-        refused(event, str(exc))
-        return None
-    if not (type(shown) is type(raw) and shown == raw):
-        handle.value = shown  # viser does not clamp: correct every client's widget
-    good[key] = shown
-    return value, shown
-
-
 class WidgetValues:
     """The widget values last accepted (key → shown value) of one folder, and their hand-over: an
     accepted value goes to ``inbox`` as ``prefix + key``."""
@@ -50,16 +30,32 @@ class WidgetValues:
         self._lock = threading.RLock()
 
     def take(self, event, key: str, validate, refused, hand_over=None):
-        """A callback's side: (value, shown) taken and handed over — put in the inbox, or given to
-        ``hand_over(value)`` (a command) — or None (refused: see ``take_value``)."""
+        """A callback's side: (value, shown) for ``event``'s widget value, taken and handed over — put in
+        the inbox, or given to ``hand_over(value)`` (a command) — or None: refused, or the server's own
+        echo (viser runs a widget's callbacks synchronously when the server assigns its value).
+
+        ``validate(raw)`` gives (the value handed over, the value the widget shows) or raises
+        ``RefusedValue``; a refused value writes the last good one back and ``refused(event, message)``
+        tells the client why; a corrected one (viser does not clamp) is written back to every client.
+        """
+        if event.client is None:
+            return None
         with self._lock:
-            taken = take_value(event, self.good, key, validate, refused)
-            if taken is not None:
-                if hand_over is None:
-                    self._inbox.put(self._prefix + key, taken[0])
-                else:
-                    hand_over(taken[0])
-            return taken
+            handle, raw = event.target, event.target.value
+            try:
+                value, shown = validate(raw)
+            except RefusedValue as exc:
+                handle.value = self.good[key]  # the last good value, on every client
+                refused(event, str(exc))
+                return None
+            if not (type(shown) is type(raw) and shown == raw):
+                handle.value = shown
+            self.good[key] = shown
+            if hand_over is None:
+                self._inbox.put(self._prefix + key, value)
+            else:
+                hand_over(value)
+            return value, shown
 
     def in_force(self, key: str, handle, shown) -> None:
         """The simulation thread's side: ``handle`` shows ``shown``, the value in force, unless a
