@@ -290,6 +290,13 @@ def test_huge_text_value_is_not_echoed_whole_in_a_notification(dash, dash_client
     assert dash.loop.settings.robot == "paper-arm"
 
 
+def _choose_type(c, label: str, kind: str) -> None:
+    """Choose ``kind`` in the controller-type dropdown ``label`` (the dropdown, not the folder of that name)."""
+    dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
+                       and m.get("props", {}).get("label") == label)["uuid"]
+    c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": kind}})
+
+
 @pytest.mark.parametrize("folder", ["main", "ghost"])
 def test_two_gains_moved_back_to_back_both_arrive(dash, dash_client, folder):
     """Γ_a then K_D sent at once, 30 times over: every pair is in force afterwards, and the widgets show
@@ -302,10 +309,7 @@ def test_two_gains_moved_back_to_back_both_arrive(dash, dash_client, folder):
     if folder == "ghost":
         c.set_gui("Ghost on", True)
         assert wait_for(lambda: dash.loop.ghost.settings.on)
-    type_label = "Ghost type" if folder == "ghost" else "Controller"
-    dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
-                       and m.get("props", {}).get("label") == type_label)["uuid"]  # not the folder
-    c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
+    _choose_type(c, "Ghost type" if folder == "ghost" else "Controller", "slotine-li")
     assert wait_for(lambda: loop().controller_type == "slotine-li")
     for i in range(30):
         gamma_a, k_d = 1.0 + i % 20, 1.0 + i % 7
@@ -324,9 +328,7 @@ def test_model_based_gains_act_live_and_are_saved(dash, dash_client, tmp_path, c
     c = dash_client
     c.set_gui("Task", "trajectory tracking: sinusoid")
     assert wait_for(lambda: dash.loop.settings.mode == "sinusoid")
-    dropdown = c.until(lambda m: m.get("type", "").startswith("GuiDropdown")
-                       and m.get("props", {}).get("label") == "Controller")["uuid"]  # not the folder
-    c.send({"type": "GuiUpdateMessage", "uuid": dropdown, "updates": {"value": "slotine-li"}})
+    _choose_type(c, "Controller", "slotine-li")
     folder = dash.panel.controller
     assert wait_for(lambda: dash.loop.sim.engine.kind == "slotine-li"  # the widgets are shown after the swap
                     and folder.handles["gamma_a"].visible and not folder.handles["log10_gamma"].visible)
